@@ -55,16 +55,13 @@ Reading IdealObjective::read() {
     return r;
 }
 
-std::vector<Reading> IdealObjective::sweepRing(int ring, int first, int last) {
+std::vector<Reading> IdealObjective::sweepRing(int ring, int first, int last, int step) {
     if (ring < 0 || ring >= ringCount()) throw InputError("sweep of ring " + std::to_string(ring) + ": no such ring");
     std::vector<Reading> readings;
-    readings.reserve(std::abs(last - first) + 1);
-    const int step = last >= first ? 1 : -1;
-    for (int code = first;; code += step) {
+    for (int code : sweepSettings(first, last, step)) {
         codes_[ring] = std::clamp(static_cast<double>(code), 0.0, codeMax_);
         updateRing(ring);
         readings.push_back(read());
-        if (code == last) break;
     }
     return readings;
 }

@@ -26,7 +26,7 @@ public:
     std::vector<double> codes() const override { return codes_; }
     Reading read() override;
     // Same readings as setCodes + read per step, computed with the other rings' phasors held.
-    std::vector<Reading> sweepRing(int ring, int first, int last) override;
+    std::vector<Reading> sweepRing(int ring, int first, int last, int step = 1) override;
 
     double phaseForSetting(int ring, double setting) const;
     // The rings' round-trip phases now (unwrapped), and their wrapped norm: the paper's ||phi||.

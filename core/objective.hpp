@@ -50,10 +50,14 @@ public:
     // One averaged reading of both photodetectors at the current settings.
     // Throws AlignmentAborted after requestAbort(), DeviceError on a fault.
     virtual Reading read() = 0;
-    // Sweeps one ring over settings first..last (step 1) with the others held
-    // and returns a reading at each. Default: setCodes + read per step; a
-    // board does it on board in one round trip. Leaves the ring at `last`.
-    virtual std::vector<Reading> sweepRing(int ring, int first, int last);
+    // Sweeps one ring from setting `first` towards `last` in steps of `step`
+    // (>= 1) with the others held, stopping at the last setting not beyond
+    // `last`, and returns a reading at each: |last - first| / step + 1 of them.
+    // Default: setCodes + read per step; a board does it on board in one round
+    // trip. Leaves the ring at the last setting swept.
+    virtual std::vector<Reading> sweepRing(int ring, int first, int last, int step = 1);
+    // The settings such a sweep visits, in order.
+    static std::vector<int> sweepSettings(int first, int last, int step);
 
     long readCount() const { return readCount_; }
     // A method names the stage it is in ("through-pass", "coordinate-descent",

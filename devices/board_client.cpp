@@ -284,15 +284,17 @@ Reading BoardClient::read() {
     return {countsToVolts(counts.drop), countsToVolts(counts.thru)};
 }
 
-std::vector<Reading> BoardClient::sweep(int channel, int from, int to) {
+std::vector<Reading> BoardClient::sweep(int channel, int from, int to, int step) {
     checkCode(channel, from);
     checkCode(channel, to);
-    const int count = std::abs(to - from) + 1;
+    if (step < 1) throw InputError("board: sweep step must be at least 1");
+    const int count = std::abs(to - from) / step + 1;
     // The board's own time: settling plus conversions (~10 us each on the Due), per step.
     const auto boardTime = std::chrono::milliseconds(
         static_cast<long>(count * (info_.settleUs + 20.0 * options_.samplesPerRead) / 1000.0) + 1);
     const BoardReply reply = request("SWEEP " + std::to_string(channel) + " " + std::to_string(from) + " " +
-                                         std::to_string(to) + " " + std::to_string(options_.samplesPerRead),
+                                         std::to_string(to) + " " + std::to_string(options_.samplesPerRead) +
+                                         (step == 1 ? "" : " " + std::to_string(step)),
                                      boardTime, 64 + 32 * static_cast<size_t>(count));
     std::vector<Reading> readings = parseSweepReply(reply, count);
     for (Reading& r : readings) r = {countsToVolts(r.drop), countsToVolts(r.thru)};

@@ -71,7 +71,7 @@ public:
     // setCodes and read in one round trip (SETREAD).
     Reading setCodesAndRead(const std::vector<int>& codes);
     // Steps `channel` from..to (step 1, either direction) on board; one reading per code, ADC volts.
-    std::vector<Reading> sweep(int channel, int from, int to);
+    std::vector<Reading> sweep(int channel, int from, int to, int step = 1);
     void safe();                                   // every heater to 0 V
     void setWatchdogMs(int ms);                    // 0: off
     void ping();

@@ -94,21 +94,21 @@ Reading HardwareStation::read() {
     return r;
 }
 
-std::vector<Reading> HardwareStation::sweepRing(int ring, int first, int last) {
+std::vector<Reading> HardwareStation::sweepRing(int ring, int first, int last, int step) {
     if (ring < 0 || ring >= rings_) throw InputError("sweep of ring " + std::to_string(ring) + ": no such ring");
-    if (clampCode(first) != first || clampCode(last) != last)
-        return Objective::sweepRing(ring, first, last);  // beyond the limit: clamped step by step
+    const std::vector<int> settings = sweepSettings(first, last, step);
+    if (clampCode(first) != first || clampCode(settings.back()) != settings.back())
+        return Objective::sweepRing(ring, first, last, step);  // beyond the limit: clamped step by step
     checkAbort();
     applyPending();  // the other rings hold their new settings during the sweep
-    const std::vector<Reading> readings = board_->sweep(ring, first, last);
-    applied_[ring] = last;
-    const int step = last >= first ? 1 : -1;
+    const std::vector<Reading> readings = board_->sweep(ring, first, settings.back(), step);
+    applied_[ring] = settings.back();
     std::vector<double> stepCodes = codes_;
     for (size_t k = 0; k < readings.size(); ++k) {
-        stepCodes[ring] = first + step * static_cast<int>(k);
+        stepCodes[ring] = settings[k];
         recordRead(stepCodes, readings[k]);
     }
-    codes_[ring] = last;
+    codes_[ring] = settings.back();
     return readings;
 }
 

@@ -54,7 +54,7 @@ public:
     void setCodes(const std::vector<double>& codes) override;
     std::vector<double> codes() const override { return codes_; }
     Reading read() override;
-    std::vector<Reading> sweepRing(int ring, int first, int last) override;
+    std::vector<Reading> sweepRing(int ring, int first, int last, int step = 1) override;
 
     void setWavelengthNm(double wavelengthNm) override;
     double wavelengthNm() const override { return wavelengthNm_; }

@@ -132,6 +132,19 @@ TEST(BoardProtocol, SweepReturnsEveryReadingInOneReplyAndLeavesTheLastCode) {
     EXPECT_EQ(b.codes()[0], 1);
 }
 
+TEST(BoardProtocol, SweepWithAStepStopsAtTheLastCodeNotBeyondTheEnd) {
+    Board b;
+    EXPECT_EQ(b.send("#6 SWEEP 0 10 20 1 4\n"), "#6 OK 3 1010.00,3000.00 1014.00,3000.00 1018.00,3000.00\n");
+    EXPECT_EQ(b.codes()[0], 18);
+    EXPECT_EQ(b.send("#7 SWEEP 0 18 9 1 3\n"), "#7 OK 4 1018.00,3000.00 1015.00,3000.00 1012.00,3000.00 1009.00,3000.00\n");
+    EXPECT_EQ(b.codes()[0], 9);
+    const size_t before = b.pins.applied.size();
+    EXPECT_EQ(b.send("#8 SWEEP 0 0 10 1 0\n"), "#8 ERR 4 value out of range\n");
+    EXPECT_EQ(b.send("#9 SWEEP 0 0 10 1 2 3\n"), "#9 ERR 3 wrong number of arguments\n");
+    EXPECT_EQ(b.pins.applied.size(), before);
+    EXPECT_EQ(b.codes()[0], 9);
+}
+
 TEST(BoardProtocol, MalformedInputIsAnsweredNeverActedOn) {
     Board b;
     const size_t before = b.pins.applied.size();

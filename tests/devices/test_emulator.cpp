@@ -99,6 +99,31 @@ TEST(Emulator, OnBoardSweepIsOneRoundTripAndMatchesStepwiseReads) {
     }
 }
 
+TEST(Emulator, SweepWithAStepIsOneRoundTripAndRecordsTheCodesSwept) {
+    Emulator emulator(demoOptions());
+    emulator.start();
+    auto station = HardwareStation::open(emulator.boardPath(), emulator.laserPath(), "santec-tsl570",
+                                         stationOptions(emulator));
+    station->setWavelengthNm(1550.0);
+    std::vector<double> recordedCodes;
+    station->setReadObserver([&](const std::string&, const std::vector<double>& codes, const Reading&) {
+        recordedCodes.push_back(codes[2]);
+    });
+    station->setCodes({10, 20, 30, 40, 50});  // travels with the sweep: applied first
+    const long before = station->board().roundTrips();
+    const auto sweep = station->sweepRing(2, 250, 0, 25);
+    EXPECT_EQ(station->board().roundTrips() - before, 2);  // SETALL, then SWEEP
+    ASSERT_EQ(sweep.size(), 11u);
+    EXPECT_EQ(recordedCodes, (std::vector<double>{250, 225, 200, 175, 150, 125, 100, 75, 50, 25, 0}));
+    EXPECT_EQ(emulator.heaterCodes(), (std::vector<int>{10, 20, 0, 40, 50}));
+    SimulatedChip truth(emulator.chipSpec());
+    const double thruSigma = truth.thruNoiseSigmaV() / 4 + emulator.chipSpec().detector.adcFullScaleV / 4095;
+    for (size_t k = 0; k < sweep.size(); ++k) {
+        const Reading ideal = truth.idealReading(1550.0, {10, 20, recordedCodes[k], 40, 50});
+        EXPECT_NEAR(sweep[k].thru, ideal.thru, 6 * thruSigma) << "code " << recordedCodes[k];
+    }
+}
+
 TEST(Emulator, HeatersNeverExceedTheVoltageLimit) {
     EmulatorOptions o = demoOptions();
     o.chip.voltageLimitV = 2.0;  // the board is configured for 2 V

@@ -20,7 +20,7 @@ enum ErrorCode : uint8_t {
     E_MALFORMED = 1,   // not ASCII words and numbers, or a bad tag
     E_UNKNOWN = 2,     // no such command
     E_ARGUMENTS = 3,   // wrong number of arguments
-    E_RANGE = 4,       // channel, sample count or watchdog time out of range
+    E_RANGE = 4,       // channel, sample count, sweep step or watchdog time out of range
     E_LIMIT = 5,       // heater code above the configured limit: refused, nothing changed
     E_TOO_LONG = 6,    // request longer than kMaxRequestBytes
     E_WATCHDOG = 7,    // the watchdog set every heater to 0 V since the last request
@@ -255,12 +255,13 @@ private:
             if (v[0] < 1 || v[0] > kMaxSamples) return error(E_RANGE);
             replyReading(v[0]);
         } else if (!strcmp(cmd, "SWEEP")) {
-            if (args != 4) return error(E_ARGUMENTS);
-            const uint32_t ch = v[0], from = v[1], to = v[2], n = v[3];
+            if (args != 4 && args != 5) return error(E_ARGUMENTS);
+            const uint32_t ch = v[0], from = v[1], to = v[2], n = v[3], stride = args == 5 ? v[4] : 1;
             if (ch >= config_.channels || n < 1 || n > kMaxSamples) return error(E_RANGE);
+            if (stride < 1 || stride > 65535) return error(E_RANGE);
             if (from > config_.codeLimit || to > config_.codeLimit) return error(E_LIMIT);
-            const int step = to >= from ? 1 : -1;
-            const uint32_t points = (to >= from ? to - from : from - to) + 1;
+            const int step = to >= from ? static_cast<int>(stride) : -static_cast<int>(stride);
+            const uint32_t points = (to >= from ? to - from : from - to) / stride + 1;
             beginOk();
             put(" ");
             putUnsigned(points);
