@@ -10,6 +10,10 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <functional>
+#include <initializer_list>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "error.hpp"
@@ -129,6 +133,15 @@ bool parseNumberWithUnit(const std::string& text, double& value, std::string& un
     return true;
 }
 
+// A number in a setting's unit, by the factor of its suffix; nullopt for a
+// suffix the setting does not take.
+std::optional<double> scaleBySuffix(double value, const std::string& unit,
+                                    std::initializer_list<std::pair<const char*, double>> factors) {
+    for (const auto& [suffix, factor] : factors)
+        if (unit == suffix) return value * factor;
+    return std::nullopt;
+}
+
 // The part both SCPI lasers share: the error queue and the common commands.
 class ScpiLaser : public LaserEmulation {
 protected:
@@ -194,12 +207,15 @@ protected:
         pushError(-222, "Data out of range");
         return std::nullopt;
     }
+    // Exactly one parameter; queues the error and returns false otherwise.
+    bool oneParam(const ScpiLine& line) {
+        if (line.params.size() == 1) return true;
+        line.params.empty() ? missingParameter() : parameterNotAllowed();
+        return false;
+    }
     // Parses a 0/1/ON/OFF parameter; queues the error and returns false otherwise.
     bool boolParam(const ScpiLine& line, bool& value) {
-        if (line.params.size() != 1) {
-            line.params.empty() ? missingParameter() : parameterNotAllowed();
-            return false;
-        }
+        if (!oneParam(line)) return false;
         const std::string p = upper(line.params[0]);
         if (p == "1" || p == "ON") {
             value = true;
@@ -228,6 +244,17 @@ protected:
             return true;
         }
         return false;
+    }
+    // A new setting within the model's limits; out of them, -222 and no change.
+    std::optional<std::string> tuneWithin(double nm, double minNm, double maxNm) {
+        if (!(nm >= minNm && nm <= maxNm)) return outOfRange();
+        tuneTo(nm);
+        return std::nullopt;
+    }
+    std::optional<std::string> powerWithin(double mw, double minMw, double maxMw) {
+        if (!(mw >= minMw - 1e-9 && mw <= maxMw + 1e-9)) return outOfRange();  // 1e-9: dBm round trips
+        powerMw_ = mw;
+        return std::nullopt;
     }
 
     std::deque<std::string> errors_;
@@ -264,10 +291,7 @@ protected:
             if (q) return wavelengthText(wavelengthNm_);
             double value = 0;
             if (!numberParam(line, value)) return std::nullopt;
-            const double nm = thz_ ? kSpeedOfLightNmTHz / value : value;
-            if (!(nm >= kMinNm && nm <= kMaxNm)) return outOfRange();
-            tuneTo(nm);
-            return std::nullopt;
+            return tuneWithin(thz_ ? kSpeedOfLightNmTHz / value : value, kMinNm, kMaxNm);
         }
         if (matches(line, {"POWer", "UNIT"})) {
             if (q) return std::string(mw_ ? "1" : "0");
@@ -286,10 +310,7 @@ protected:
             if (q) return powerText(powerMw_);
             double value = 0;
             if (!numberParam(line, value)) return std::nullopt;
-            const double mw = mw_ ? value : dbmToMw(value);
-            if (!(mw >= kMinMw - 1e-9 && mw <= kMaxMw + 1e-9)) return outOfRange();
-            powerMw_ = mw;
-            return std::nullopt;
+            return powerWithin(mw_ ? value : dbmToMw(value), kMinMw, kMaxMw);
         }
         return undefinedHeader();
     }
@@ -302,10 +323,7 @@ protected:
 
 private:
     bool numberParam(const ScpiLine& line, double& value) {
-        if (line.params.size() != 1) {
-            line.params.empty() ? missingParameter() : parameterNotAllowed();
-            return false;
-        }
+        if (!oneParam(line)) return false;
         if (!parseNumber(line.params[0], value)) {
             pushError(-148, "Character data not allowed");
             return false;
@@ -363,7 +381,7 @@ protected:
             return wavelength(line);
         if (matches(line, {"SOURce", "[CHANnel]", "POWer", "UNIT"})) {
             if (q) return std::string(watts_ ? "+1" : "+0");
-            if (line.params.size() != 1) return line.params.empty() ? missingParameter() : parameterNotAllowed();
+            if (!oneParam(line)) return std::nullopt;
             const std::string p = upper(line.params[0]);
             if (p == "W" || p == "WATT" || p == "1") {
                 watts_ = true;
@@ -415,29 +433,11 @@ private:
             if (!limitParam(line, kMinNm, kMaxNm, wavelengthNm_, nm)) return parameterNotAllowed();
             return keysightNumber(nm * 1e-9);
         }
-        if (line.params.size() != 1) return line.params.empty() ? missingParameter() : parameterNotAllowed();
-        double value = 0;
-        std::string unit;
-        if (!parseNumberWithUnit(line.params[0], value, unit)) {
-            pushError(-148, "Character data not allowed");
-            return std::nullopt;
-        }
-        double nm = 0;
-        if (unit.empty() || unit == "M") {
-            nm = value * 1e9;  // SCPI's default unit for a wavelength: metres
-        } else if (unit == "NM") {
-            nm = value;
-        } else if (unit == "PM") {
-            nm = value * 1e-3;
-        } else if (unit == "UM") {
-            nm = value * 1e3;
-        } else {
-            pushError(-131, "Invalid suffix");
-            return std::nullopt;
-        }
-        if (!(nm >= kMinNm && nm <= kMaxNm)) return outOfRange();
-        tuneTo(nm);
-        return std::nullopt;
+        // SCPI's default unit for a wavelength: metres.
+        const std::optional<double> nm = numberWithUnitParam(line, [](double value, const std::string& unit) {
+            return scaleBySuffix(value, unit, {{"", 1e9}, {"M", 1e9}, {"NM", 1}, {"PM", 1e-3}, {"UM", 1e3}});
+        });
+        return nm ? tuneWithin(*nm, kMinNm, kMaxNm) : std::nullopt;
     }
 
     std::optional<std::string> power(const ScpiLine& line) {
@@ -446,33 +446,29 @@ private:
             if (!limitParam(line, kMinMw, kMaxMw, powerMw_, mw)) return parameterNotAllowed();
             return keysightNumber(watts_ ? mw * 1e-3 : mwToDbm(mw));
         }
-        if (line.params.size() != 1) return line.params.empty() ? missingParameter() : parameterNotAllowed();
-        double value = 0;
+        // A bare number is in the unit :POW:UNIT set. SCPI suffix M is milli (mega is MA).
+        const std::optional<double> mw = numberWithUnitParam(line, [this](double value, const std::string& unit) {
+            if (unit == "DBM" || (unit.empty() && !watts_)) return std::optional<double>(dbmToMw(value));
+            return scaleBySuffix(value, unit, {{"", 1e3}, {"W", 1e3}, {"MW", 1}, {"UW", 1e-3}, {"NW", 1e-6}});
+        });
+        return mw ? powerWithin(*mw, kMinMw, kMaxMw) : std::nullopt;
+    }
+
+    // The one number of a setting with its optional unit suffix ("1561.25NM",
+    // "2.5 MW"), in the setting's unit by `convert` (nullopt: a suffix the
+    // setting does not take). Queues the error and returns nullopt otherwise.
+    std::optional<double> numberWithUnitParam(
+        const ScpiLine& line, const std::function<std::optional<double>(double, const std::string&)>& convert) {
+        if (!oneParam(line)) return std::nullopt;
+        double number = 0;
         std::string unit;
-        if (!parseNumberWithUnit(line.params[0], value, unit)) {
+        if (!parseNumberWithUnit(line.params[0], number, unit)) {
             pushError(-148, "Character data not allowed");
             return std::nullopt;
         }
-        double mw = 0;
-        if (unit.empty()) {
-            mw = watts_ ? value * 1e3 : dbmToMw(value);
-        } else if (unit == "DBM") {
-            mw = dbmToMw(value);
-        } else if (unit == "W") {
-            mw = value * 1e3;
-        } else if (unit == "MW") {  // SCPI suffix M is milli (mega is MA)
-            mw = value;
-        } else if (unit == "UW") {
-            mw = value * 1e-3;
-        } else if (unit == "NW") {
-            mw = value * 1e-6;
-        } else {
-            pushError(-131, "Invalid suffix");
-            return std::nullopt;
-        }
-        if (!(mw >= kMinMw - 1e-9 && mw <= kMaxMw + 1e-9)) return outOfRange();
-        powerMw_ = mw;
-        return std::nullopt;
+        const std::optional<double> value = convert(number, unit);
+        if (!value) pushError(-131, "Invalid suffix");
+        return value;
     }
 
     bool watts_ = false;  // power-up unit: dBm
