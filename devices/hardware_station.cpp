@@ -39,8 +39,12 @@ std::unique_ptr<HardwareStation> HardwareStation::open(const std::string& boardP
                                                        const BoardOptions& boardOptions,
                                                        const LaserOptions& laserOptions) {
     const LaserLink link = laserLink(laserModel);  // InputError for an unknown model, before any port opens
-    auto board = std::make_unique<BoardClient>(openTransport(boardPort, SerialSettings{}), boardOptions);
-    auto laser = makeLaser(laserModel, openTransport(laserPort, link.serial), laserOptions);
+    std::unique_ptr<Transport> boardLink = openTransport(boardPort, SerialSettings{});
+    if (options.traffic) boardLink->setTrafficObserver(options.traffic, "board");
+    auto board = std::make_unique<BoardClient>(std::move(boardLink), boardOptions);
+    std::unique_ptr<Transport> laserLink = openTransport(laserPort, link.serial);
+    if (options.traffic) laserLink->setTrafficObserver(options.traffic, "laser");
+    auto laser = makeLaser(laserModel, std::move(laserLink), laserOptions);
     return std::make_unique<HardwareStation>(std::move(board), std::move(laser), options);
 }
 

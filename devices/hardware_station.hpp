@@ -34,6 +34,9 @@ struct HardwareStationOptions {
     // Volts at the ADC per unit optical transmission, to show spectra in dB of
     // the input (a calibration of the detector chain; defaults: the paper's setup).
     DetectorChain detector;
+    // open() attaches it to both links ("board", "laser"): every line either way,
+    // from the first identify on. Empty: no cost.
+    TrafficObserver traffic;
 };
 
 class HardwareStation : public Station {

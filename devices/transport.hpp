@@ -3,6 +3,7 @@
 // pseudo-terminal (termios fd; the emulator and the tests). See DESIGN.md,
 // "Serial hardware": libserialport cannot open ptys.
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,9 +30,29 @@ struct SerialSettings {
     FlowControl flow = FlowControl::None;
 };
 
+// One line on a link, as the host sent or received it (the terminator and a
+// trailing \r stripped): what the GUI's log shows of "what the devices said".
+enum class TrafficDirection { HostToDevice, DeviceToHost };
+struct TrafficLine {
+    std::chrono::system_clock::time_point time;  // wall clock: shown next to the log's other lines
+    std::string role;                            // "board", "laser"
+    TrafficDirection direction = TrafficDirection::HostToDevice;
+    std::string line;                            // whole, even a ~4 KB SWEEP reply
+};
+// Called in the thread doing the I/O (the station's worker), inside the round
+// trip: must be thread-safe and quick (buffer the line, never block on a GUI).
+using TrafficObserver = std::function<void(const TrafficLine&)>;
+
 class Transport {
 public:
     virtual ~Transport() = default;
+    // Every line written and every complete line read from now on goes to
+    // `observer` (empty: none; then a line costs one branch). Set it before
+    // the link is used from another thread.
+    void setTrafficObserver(TrafficObserver observer, std::string role) {
+        traffic_ = std::move(observer);
+        trafficRole_ = std::move(role);
+    }
     virtual std::string name() const = 0;
     virtual void write(const std::string& bytes, std::chrono::milliseconds timeout) = 0;
     // Reads up to and including `terminator`; at most maxLength bytes (longer:
@@ -40,6 +61,16 @@ public:
     // Drops whatever has arrived and not been read (resynchronising after garbage).
     virtual void discardInput() = 0;
     virtual void close() = 0;
+
+protected:
+    void reportTraffic(TrafficDirection direction, const std::string& bytes) const {
+        if (traffic_) reportTrafficLine(direction, bytes);
+    }
+
+private:
+    void reportTrafficLine(TrafficDirection direction, const std::string& bytes) const;
+    TrafficObserver traffic_;
+    std::string trafficRole_;
 };
 
 // Picks the back end: ptys (and anything libserialport cannot open) via termios,

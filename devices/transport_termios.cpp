@@ -41,6 +41,12 @@ speed_t termiosSpeed(int baud, const std::string& path) {
 
 }  // namespace
 
+void Transport::reportTrafficLine(TrafficDirection direction, const std::string& bytes) const {
+    size_t length = bytes.size();
+    while (length > 0 && (bytes[length - 1] == '\n' || bytes[length - 1] == '\r')) --length;
+    traffic_(TrafficLine{std::chrono::system_clock::now(), trafficRole_, direction, bytes.substr(0, length)});
+}
+
 FdTransport::~FdTransport() { FdTransport::close(); }
 
 void FdTransport::closeHandle() {
@@ -78,6 +84,7 @@ void FdTransport::write(const std::string& bytes, std::chrono::milliseconds time
         }
         done += static_cast<size_t>(n);
     }
+    reportTraffic(TrafficDirection::HostToDevice, bytes);
 }
 
 std::string FdTransport::readLine(char terminator, std::chrono::milliseconds timeout, size_t maxLength) {
@@ -88,6 +95,7 @@ std::string FdTransport::readLine(char terminator, std::chrono::milliseconds tim
         if (end != std::string::npos && end < maxLength) {
             std::string line = pending_.substr(0, end + 1);
             pending_.erase(0, end + 1);
+            reportTraffic(TrafficDirection::DeviceToHost, line);
             return line;
         }
         if (pending_.size() >= maxLength) {

@@ -2,6 +2,7 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QCheckBox>
 #include <QCloseEvent>
 #include <QComboBox>
 #include <QDateTime>
@@ -36,6 +37,7 @@
 #include "chip.hpp"
 #include "detuning_map.hpp"
 #include "filter_design.hpp"
+#include "hardware_station.hpp"
 #include "laser.hpp"
 #include "metrics.hpp"
 #include "plots.hpp"
@@ -51,6 +53,8 @@ namespace {
 
 constexpr int kMapPoints = 81;       // detuning map grid: fine enough to see the ridges, cheap at 30 Hz
 constexpr int kMaxRecentFiles = 8;
+constexpr double kDefaultDacFullScaleV = 3.0;  // the board's MAX509 at its 3 V reference (PROTOCOL.md)
+constexpr int kWatchdogMinMs = 50, kWatchdogMaxMs = 600000;  // what the board's WDOG accepts (0: off)
 
 QString formatFigure(double value, int decimals, const QString& unit) {
     return std::isfinite(value) ? QString("%1 %2").arg(value, 0, 'f', decimals).arg(unit) : QString("—");
@@ -88,6 +92,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(worker_, &StationWorker::spectrumMeasured, this, &MainWindow::onSpectrum);
     connect(worker_, &StationWorker::failed, this, &MainWindow::onFailed);
     connect(worker_, &StationWorker::log, this, &MainWindow::logLine);
+    connect(worker_, &StationWorker::traffic, this, &MainWindow::onTraffic);
     workerThread_.setObjectName("station");
     workerThread_.start();
 
@@ -103,10 +108,21 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     logPane_->setReadOnly(true);
     logPane_->setMaximumBlockCount(5000);
     logPane_->setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
+    trafficCheck_ = new QCheckBox("Show device traffic");
+    trafficCheck_->setObjectName("trafficCheck");
+    trafficCheck_->setToolTip("List every line sent to and received from the board and the laser "
+                              "(> sent, < received; long lines cut at 160 characters)");
+    connect(trafficCheck_, &QCheckBox::toggled, this, [this](bool shown) { worker_->setTrafficShown(shown); });
+    auto* logPanel = new QWidget;
+    auto* logLayout = new QVBoxLayout(logPanel);
+    logLayout->setContentsMargins(0, 0, 0, 0);
+    logLayout->setSpacing(2);
+    logLayout->addWidget(trafficCheck_);
+    logLayout->addWidget(logPane_, 1);
     auto* logDock = new QDockWidget("Log", this);
     logDock->setObjectName("logDock");
     logDock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
-    logDock->setWidget(logPane_);
+    logDock->setWidget(logPanel);
     addDockWidget(Qt::BottomDockWidgetArea, logDock);
     resizeDocks({logDock}, {90}, Qt::Vertical);
 
@@ -189,6 +205,31 @@ QWidget* MainWindow::buildControls() {
     hwForm->addRow("Board port", boardPort_);
     hwForm->addRow("Laser port", laserPort_);
     hwForm->addRow("Laser model", laserModel_);
+    voltageLimitSpin_ = new QDoubleSpinBox;
+    voltageLimitSpin_->setObjectName("voltageLimitSpin");
+    voltageLimitSpin_->setRange(0, kDefaultDacFullScaleV);  // to the DAC's full scale, once a board told it
+    voltageLimitSpin_->setDecimals(2);
+    voltageLimitSpin_->setSingleStep(0.1);
+    voltageLimitSpin_->setValue(kDefaultDacFullScaleV);
+    voltageLimitSpin_->setSuffix(" V");
+    voltageLimitSpin_->setToolTip("Highest voltage any heater gets, whatever a method asks (the board's own "
+                                  "limit applies too; full scale: the board's limit only). Applied at Connect.");
+    hwForm->addRow("Heater limit", voltageLimitSpin_);
+    watchdogSpin_ = new QSpinBox;
+    watchdogSpin_->setObjectName("watchdogSpin");
+    watchdogSpin_->setRange(0, kWatchdogMaxMs);
+    watchdogSpin_->setSingleStep(1000);
+    watchdogSpin_->setValue(devices::HardwareStationOptions{}.watchdogMs);
+    watchdogSpin_->setSuffix(" ms");
+    watchdogSpin_->setSpecialValueText("off");
+    watchdogSpin_->setToolTip("The board switches every heater off when it hears nothing from this computer for "
+                              "this long while connected (a crash or a pulled cable leaves the chip unpowered). "
+                              "Longer than the laser takes to settle; 0: off. Applied at Connect.");
+    connect(watchdogSpin_, &QSpinBox::editingFinished, this, [this] {
+        // The board accepts 50 ms and more.
+        if (watchdogSpin_->value() > 0 && watchdogSpin_->value() < kWatchdogMinMs) watchdogSpin_->setValue(kWatchdogMinMs);
+    });
+    hwForm->addRow("Watchdog", watchdogSpin_);
     hwForm->addRow("", refresh);
     stationTabs_->addTab(hwTab, "Hardware");
     stationLayout->addWidget(stationTabs_);
@@ -277,7 +318,11 @@ QWidget* MainWindow::buildControls() {
         setState("Connecting…", "#b8860b");
         const QString board = boardPort_->currentText().trimmed(), laser = laserPort_->currentText().trimmed(),
                       model = laserModel_->currentText();
-        QMetaObject::invokeMethod(worker_, [w = worker_, board, laser, model] { w->connectHardware(board, laser, model); });
+        const double limitV = voltageLimitSpin_->value();
+        const int watchdogMs = watchdogSpin_->value() > 0 ? std::max(watchdogSpin_->value(), kWatchdogMinMs) : 0;
+        QMetaObject::invokeMethod(worker_, [w = worker_, board, laser, model, limitV, watchdogMs] {
+            w->connectHardware(board, laser, model, limitV, watchdogMs);
+        });
     });
     connect(disconnectButton_, &QPushButton::clicked, this, [this] {
         QMetaObject::invokeMethod(worker_, [w = worker_] { w->disconnectStation(); });
@@ -398,6 +443,11 @@ void MainWindow::loadSettings() {
     const QString die = settings.value("station/die", "A").toString();
     wafer_->selectDie(die.isEmpty() ? "A" : die);
     paceSpin_->setValue(settings.value("station/readTimeUs", paceSpin_->value()).toInt());
+    voltageLimitSpin_->setMaximum(settings.value("station/dacFullScaleV", kDefaultDacFullScaleV).toDouble());
+    voltageLimitSpin_->setValue(settings.value("station/voltageLimitV", voltageLimitSpin_->maximum()).toDouble());
+    watchdogSpin_->setValue(settings.value("station/watchdogMs", watchdogSpin_->value()).toInt());
+    trafficCheck_->setChecked(settings.value("log/showTraffic", true).toBool());
+    worker_->setTrafficShown(trafficCheck_->isChecked());
     targetSpin_->setValue(settings.value("align/targetNm", 1550.6).toDouble());
     const int method = methodCombo_->findData(settings.value("align/method", "fast").toString());
     methodCombo_->setCurrentIndex(std::max(0, method));
@@ -414,6 +464,10 @@ void MainWindow::saveSettings() const {
     settings.setValue("station/tab", stationTabs_->currentIndex());
     settings.setValue("station/die", wafer_->selectedDie());
     settings.setValue("station/readTimeUs", paceSpin_->value());
+    settings.setValue("station/dacFullScaleV", voltageLimitSpin_->maximum());
+    settings.setValue("station/voltageLimitV", voltageLimitSpin_->value());
+    settings.setValue("station/watchdogMs", watchdogSpin_->value());
+    settings.setValue("log/showTraffic", trafficCheck_->isChecked());
     settings.setValue("align/targetNm", targetSpin_->value());
     settings.setValue("align/method", methodCombo_->currentData().toString());
     settings.setValue("window/geometry", saveGeometry());
@@ -609,6 +663,11 @@ void MainWindow::logLine(const QString& line) {
     logPane_->appendPlainText(QDateTime::currentDateTime().toString("HH:mm:ss.zzz  ") + line);
 }
 
+void MainWindow::onTraffic(const QStringList& lines) {
+    // One append per batch: a run's thousands of round trips never flood the event loop.
+    if (trafficCheck_->isChecked()) logPane_->appendPlainText(lines.join('\n'));
+}
+
 void MainWindow::showError(const QString& what) {
     // One line in the status and the log: a fault never opens a dialog.
     errorLabel_->setText(what);
@@ -626,8 +685,9 @@ void MainWindow::onConnected(const StationInfo& info) {
     codes_.assign(static_cast<size_t>(info.ringCount), 0.0);
     setState(QString("Connected: %1").arg(info.description), "#2e7d32");
     setWindowTitle(QString("RingAlign — %1").arg(info.description));
-    heaterPlot_->setRange(info.ringCount, info.voltageLimitV, info.vMaxV);
+    heaterPlot_->setRange(info.ringCount, info.voltageLimitV, info.vMaxV);  // the limit in force, as the station says
     heaterPlot_->setVoltages(std::vector<double>(static_cast<size_t>(info.ringCount), 0.0));
+    if (!info.chip && info.vMaxV > 0) voltageLimitSpin_->setMaximum(info.vMaxV);  // this board's DAC full scale
     convergencePlot_->setReadingUnit(info.readingUnit);
     convergencePlot_->showPhaseError(info.chip.has_value());
     const QSignalBlocker bx(mapRingX_), by(mapRingY_);

@@ -10,6 +10,7 @@
 #include "run_snapshot.hpp"
 #include "station_worker.hpp"
 
+class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
@@ -97,6 +98,7 @@ private:
     void onRunFinished(const RunOutcome& outcome);
     void onSpectrum(const Spectrum& spectrum, const std::vector<double>& voltagesV);
     void onFailed(const QString& what);
+    void onTraffic(const QStringList& lines);
 
     // Plots from the current codes and read history.
     void resetRunPlots();
@@ -114,6 +116,8 @@ private:
     QComboBox* boardPort_ = nullptr;
     QComboBox* laserPort_ = nullptr;
     QComboBox* laserModel_ = nullptr;
+    QDoubleSpinBox* voltageLimitSpin_ = nullptr;  // passed at Connect
+    QSpinBox* watchdogSpin_ = nullptr;
     QPushButton* connectButton_ = nullptr;
     QPushButton* disconnectButton_ = nullptr;
     QLabel* stateLabel_ = nullptr;
@@ -133,6 +137,7 @@ private:
     QLabel* centreLabel_ = nullptr;
     QLabel* bandLabel_ = nullptr;
     QPlainTextEdit* logPane_ = nullptr;
+    QCheckBox* trafficCheck_ = nullptr;
     // Plots
     SpectrumPlot* spectrumPlot_ = nullptr;
     DetuningMapPlot* mapPlot_ = nullptr;

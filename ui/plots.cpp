@@ -311,6 +311,8 @@ void HeaterPlot::setRange(int ringCount, double voltageLimitV, double vMaxV) {
     if (voltages_.size() != ringCount) setVoltages(std::vector<double>(static_cast<size_t>(ringCount), 0.0));
 }
 
+double HeaterPlot::limitV() const { return limit_->yValue(); }
+
 void HeaterPlot::setVoltages(const std::vector<double>& voltagesV) {
     voltages_ = QVector<double>(voltagesV.begin(), voltagesV.end());
     bars_->setSamples(voltages_);

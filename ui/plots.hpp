@@ -73,6 +73,7 @@ public:
     void setRange(int ringCount, double voltageLimitV, double vMaxV);
     void setVoltages(const std::vector<double>& voltagesV);
     const QVector<double>& voltages() const { return voltages_; }
+    double limitV() const;  // where the limit line is drawn
 
 private:
     QwtPlotBarChart* bars_;

@@ -1,5 +1,6 @@
 #include "station_worker.hpp"
 
+#include <QDateTime>
 #include <QMutexLocker>
 #include <QThread>
 #include <chrono>
@@ -29,7 +30,15 @@ double displayFsrNm(const Station& station) {
 int spectrumPoints(const Station& station) { return station.simulatedChip() ? kDisplayPoints : 401; }
 }  // namespace
 
-StationWorker::StationWorker(QObject* parent) : QObject(parent) {}
+QString trafficLogLine(const devices::TrafficLine& line) {
+    const qint64 ms = std::chrono::duration_cast<std::chrono::milliseconds>(line.time.time_since_epoch()).count();
+    return QString("%1  %2 %3 %4")
+        .arg(QDateTime::fromMSecsSinceEpoch(ms).toString("HH:mm:ss.zzz"), QString::fromStdString(line.role),
+             line.direction == devices::TrafficDirection::HostToDevice ? ">" : "<",
+             QString::fromStdString(devices::printableBytes(line.line, kTrafficDisplayChars)));
+}
+
+StationWorker::StationWorker(QObject* parent) : QObject(parent) { trafficClock_.start(); }
 
 StationWorker::~StationWorker() = default;
 
@@ -38,6 +47,40 @@ void StationWorker::requestAbort() {
     if (!station_) return;
     if (runClock_.isValid()) abortRequestedAt_.store(runClock_.nsecsElapsed());
     station_->requestAbort();
+}
+
+void StationWorker::onTraffic(const devices::TrafficLine& line) {
+    if (!trafficShown_.load(std::memory_order_relaxed)) return;
+    const QString text = trafficLogLine(line);
+    bool due = false;
+    {
+        QMutexLocker lock(&trafficMutex_);
+        if (trafficBuffer_.size() >= kMaxBufferedTraffic) {
+            trafficBuffer_.removeFirst();
+            ++trafficDropped_;
+        }
+        trafficBuffer_.push_back(text);
+        due = trafficClock_.elapsed() >= snapshotIntervalMs_;
+    }
+    if (due) flushTraffic();
+}
+
+void StationWorker::flushTraffic() {
+    QStringList batch;
+    {
+        QMutexLocker lock(&trafficMutex_);
+        trafficClock_.restart();
+        if (trafficBuffer_.isEmpty()) return;
+        batch.swap(trafficBuffer_);
+        if (trafficDropped_ > 0) batch.prepend(QString("(%1 earlier device lines not shown)").arg(trafficDropped_));
+        trafficDropped_ = 0;
+    }
+    emit traffic(batch);
+}
+
+void StationWorker::logLine(const QString& line) {
+    flushTraffic();
+    emit log(line);
 }
 
 StationInfo StationWorker::info() const {
@@ -60,7 +103,7 @@ void StationWorker::attach(std::unique_ptr<Station> station, const QString& how)
         QMutexLocker lock(&stationMutex_);
         station_ = std::move(station);
     }
-    emit log(how);
+    logLine(how);
     emit connected(info());
 }
 
@@ -74,9 +117,9 @@ void StationWorker::releaseStation(const QString& reason) {
     try {
         old->clearAbort();
         old->safeState();
-        emit log(QString("%1: heaters set to 0 V").arg(QString::fromStdString(old->description())));
+        logLine(QString("%1: heaters set to 0 V").arg(QString::fromStdString(old->description())));
     } catch (const std::exception& e) {
-        emit log(QString("%1: could not set the heaters safe: %2").arg(QString::fromStdString(old->description()), e.what()));
+        logLine(QString("%1: could not set the heaters safe: %2").arg(QString::fromStdString(old->description()), e.what()));
     }
     old.reset();
     emit disconnected(reason);
@@ -94,17 +137,30 @@ void StationWorker::connectSimulator(const QString& die, quint64 seed, int readP
     }
 }
 
-void StationWorker::connectHardware(const QString& boardPort, const QString& laserPort, const QString& laserModel) {
+void StationWorker::connectHardware(const QString& boardPort, const QString& laserPort, const QString& laserModel,
+                                    double voltageLimitV, int watchdogMs) {
     if (boardPort.isEmpty() || laserPort.isEmpty()) {
         emit failed("choose both a board port and a laser port");
         return;
     }
     try {
-        emit log(QString("Opening board %1 and %2 laser %3").arg(boardPort, laserModel, laserPort));
+        logLine(QString("Opening board %1 and %2 laser %3 (heater limit %4 V, watchdog %5)")
+                    .arg(boardPort, laserModel, laserPort)
+                    .arg(voltageLimitV, 0, 'f', 2)
+                    .arg(watchdogMs > 0 ? QString("%1 ms").arg(watchdogMs) : QString("off")));
         readPaceUs_.store(0);
-        attach(devices::HardwareStation::open(boardPort.toStdString(), laserPort.toStdString(), laserModel.toStdString()),
-               QString("Connected to board %1 and %2 laser %3").arg(boardPort, laserModel, laserPort));
+        devices::HardwareStationOptions options;
+        options.voltageLimitV = voltageLimitV;
+        options.watchdogMs = watchdogMs;
+        options.traffic = [this](const devices::TrafficLine& line) { onTraffic(line); };
+        auto station = devices::HardwareStation::open(boardPort.toStdString(), laserPort.toStdString(),
+                                                      laserModel.toStdString(), options);
+        const QString how = QString("Connected to board %1 and %2 laser %3; heaters limited to %4 V")
+                                .arg(boardPort, laserModel, laserPort)
+                                .arg(station->voltageLimitV(), 0, 'f', 3);
+        attach(std::move(station), how);
     } catch (const std::exception& e) {
+        flushTraffic();  // what the device said before it went wrong
         emit failed(QString("cannot connect: %1").arg(e.what()));
     }
 }
@@ -119,8 +175,10 @@ void StationWorker::measureSpectrum(double centerNm) {
     try {
         const double span = spectrumSpanNm(displayFsrNm(*station_));
         Spectrum spectrum = station_->measureSpectrum(centerNm - span / 2, centerNm + span / 2, spectrumPoints(*station_));
+        flushTraffic();
         emit spectrumMeasured(spectrum, station_->voltagesV());
     } catch (const std::exception& e) {
+        flushTraffic();
         emit failed(QString("spectrum sweep failed: %1").arg(e.what()));
     }
 }
@@ -129,7 +187,7 @@ void StationWorker::observe(const AlignmentProgress& progress) {
     runReads_ = progress.reads;
     pending_.newReads.push_back({progress.stage, progress.codes, progress.reading});
     const QString stage = QString::fromStdString(progress.stage);
-    if (pending_.stage != stage) emit log(QString("Stage: %1 (read %2)").arg(stage).arg(progress.reads));
+    if (pending_.stage != stage) logLine(QString("Stage: %1 (read %2)").arg(stage).arg(progress.reads));
     pending_.stage = stage;
     const int paceUs = readPaceUs_.load();
     if (paceUs > 0 && station_->simulatedChip()) std::this_thread::sleep_for(std::chrono::microseconds(paceUs));
@@ -141,6 +199,7 @@ void StationWorker::emitSnapshot() {
     pending_.elapsedS = runClock_.elapsed() / 1000.0;
     pending_.codes = station_->codes();
     pending_.voltagesV = station_->voltagesV();
+    flushTraffic();
     emit snapshot(pending_);
     pending_.newReads.clear();
     snapshotClock_.restart();
@@ -191,11 +250,11 @@ void StationWorker::align(double targetNm, const QString& method, const QString&
             station.safeState();
             const qint64 requested = abortRequestedAt_.load();
             if (requested >= 0) outcome.abortLatencyMs = runClock_.nsecsElapsed() / 1e6 - requested / 1e6;
-            emit log(QString("Aborted: run returned %1 ms, heaters at 0 V %2 ms after the request")
+            logLine(QString("Aborted: run returned %1 ms, heaters at 0 V %2 ms after the request")
                          .arg(returnedAtNs >= 0 && requested >= 0 ? (returnedAtNs - requested) / 1e6 : -1.0, 0, 'f', 1)
                          .arg(outcome.abortLatencyMs, 0, 'f', 1));
         } catch (const std::exception& e) {
-            emit log(QString("could not set the heaters safe: %1").arg(e.what()));
+            logLine(QString("could not set the heaters safe: %1").arg(e.what()));
         }
     }
     station.clearAbort();
@@ -215,6 +274,7 @@ void StationWorker::align(double targetNm, const QString& method, const QString&
     }
     // A station that faulted is not trusted for another run: the user reconnects.
     if (faulted) releaseStation("device fault");
+    flushTraffic();
     emit runFinished(outcome);
 }
 

@@ -6,12 +6,14 @@
 #include <QElapsedTimer>
 #include <QMutex>
 #include <QObject>
+#include <QStringList>
 #include <atomic>
 #include <memory>
 
 #include "run_snapshot.hpp"
 #include "alignment_run.hpp"
 #include "station.hpp"
+#include "transport.hpp"  // TrafficLine
 
 namespace ringalign::ui {
 
@@ -28,11 +30,15 @@ public:
     void setSnapshotIntervalMs(int ms) { snapshotIntervalMs_ = ms; }
     // Thread-safe: how long one simulated read takes from now on.
     void setReadPaceUs(int us) { readPaceUs_.store(us); }
+    // Thread-safe: whether the devices' lines go to traffic() (off: not even formatted).
+    void setTrafficShown(bool shown) { trafficShown_.store(shown); }
 
 public slots:
     // die "A".."D", or empty for randomChip(seed) of the paper's design.
     void connectSimulator(const QString& die, quint64 seed, int readPaceUs);
-    void connectHardware(const QString& boardPort, const QString& laserPort, const QString& laserModel);
+    // voltageLimitV: the heaters' limit on top of the board's own; watchdogMs: 0 off.
+    void connectHardware(const QString& boardPort, const QString& laserPort, const QString& laserModel,
+                         double voltageLimitV, int watchdogMs);
     void disconnectStation();
     // sessionPath: where runAlignment journals the run while it goes on (a crash
     // loses nothing) and writes the finished session.
@@ -47,6 +53,9 @@ signals:
     void spectrumMeasured(const ringalign::Spectrum& spectrum, const std::vector<double>& voltagesV);
     void failed(const QString& what);  // connect or measure errors (runs report through runFinished)
     void log(const QString& line);
+    // What the devices said, formatted for the log (trafficLogLine), in batches:
+    // at most one per snapshot interval, whatever the number of round trips.
+    void traffic(const QStringList& lines);
 
 private:
     void attach(std::unique_ptr<Station> station, const QString& how);
@@ -54,6 +63,9 @@ private:
     StationInfo info() const;
     void observe(const AlignmentProgress& progress);
     void emitSnapshot();
+    void logLine(const QString& line);  // after the traffic before it
+    void onTraffic(const devices::TrafficLine& line);  // any thread doing station I/O
+    void flushTraffic();
 
     QMutex stationMutex_;              // guards station_ against requestAbort() from the GUI thread
     std::unique_ptr<Station> station_;
@@ -64,7 +76,18 @@ private:
     RunSnapshot pending_;
     long runReads_ = 0;
     std::atomic<qint64> abortRequestedAt_{-1};  // ns on runClock_, set from the GUI thread
+    std::atomic<bool> trafficShown_{true};
+    QMutex trafficMutex_;              // guards the three below
+    QStringList trafficBuffer_;        // formatted, not yet sent; at most kMaxBufferedTraffic
+    long trafficDropped_ = 0;          // lines that did not fit the buffer since the last batch
+    QElapsedTimer trafficClock_;       // since the last batch
 };
+
+// "12:03:04.123  board > #12 SETREAD 1 2 3 4 5 16", "... laser < 1"; the line
+// escaped and cut at kTrafficDisplayChars ("..." after): a SWEEP reply is ~4 KB.
+QString trafficLogLine(const devices::TrafficLine& line);
+constexpr int kTrafficDisplayChars = 160;
+constexpr int kMaxBufferedTraffic = 5000;  // the log pane's lines: more would scroll out unseen
 
 // The span of a displayed spectrum: 1.6 free spectral ranges around the target
 // (the passband and both neighbours' edges, as the paper's Fig. 12).
