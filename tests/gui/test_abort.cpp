@@ -42,12 +42,21 @@ private slots:
         QTRY_VERIFY_WITH_TIMEOUT(window.convergencePlot()->pointCount() > 300, 30000);
         QVERIFY(heatersMoved(window));
 
+        // From the click to the window's end-of-run signal: what the user waits for.
+        QElapsedTimer sinceClick;
+        double clickToEndMs = -1;
+        QObject::connect(&window, &MainWindow::alignmentFinished, &ticker,
+                         [&] { clickToEndMs = sinceClick.nsecsElapsed() / 1e6; });
+        sinceClick.start();
         click(window, "abortButton");
         QVERIFY(finished.wait(10000));
         ticker.stop();
         QCOMPARE(finished.first().first().toBool(), false);
-        qInfo("abort took effect %.1f ms after the click; longest event-loop gap %lld ms", window.lastAbortLatencyMs(),
-              longestGapMs);
+        qInfo("abort: click to the run's end signal %.1f ms; heaters at 0 V %.1f ms after the request; "
+              "longest event-loop gap %lld ms",
+              clickToEndMs, window.lastAbortLatencyMs(), longestGapMs);
+        QVERIFY(clickToEndMs >= 0);
+        QVERIFY(clickToEndMs < 100);  // the goal, measured end to end
         qInfo("%s", qPrintable(window.findChild<QPlainTextEdit*>("logPane")->toPlainText().section('\n', -3)));
         QVERIFY(window.lastAbortLatencyMs() >= 0);
         QVERIFY(window.lastAbortLatencyMs() < 100);
