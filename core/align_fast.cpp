@@ -32,9 +32,20 @@
 //    about -40 dB that the later stages must recover. Two more measures
 //    against crosstalk: on hardware the heaters first go to a home power
 //    (45 % of full) and each ring takes the code nearest home for its target,
-//    so no ring moves by more than about half a period. Each ring's through
-//    readings are fitted by the exact ratio of sinusoids: 5 readings when the
-//    slope is known, ~20 spread evenly in power over the range when it is not.
+//    so no ring moves by more than about half a period. With continuous
+//    settings each ring's through readings are fitted by the exact ratio of
+//    sinusoids: 5 readings when the slope is known, ~20 spread evenly in power
+//    over the range when it is not. On hardware that fit fails: with the
+//    earlier rings on resonance a ring's through dip is sharp (a fraction of a
+//    radian), and its heater's crosstalk detunes the tuned neighbour as it
+//    sweeps, tilting the background, so the exact model no longer holds. There
+//    each ring is swept on board, coarsely over the whole range and finely
+//    around the dip nearest home, and the dip's bottom is taken from the
+//    readings; two dips one period apart give the heater's slope (rings with
+//    one dip borrow the others'). Crosstalk-free, the through minimum of a ring
+//    is at its resonance for ~90 % of the random states of the later rings; on
+//    the rest the drop cycles start far out (the drop median after the pass is
+//    ~1 dB under the aligned peak, p90 ~16 dB).
 // 2. drop-cycles. Per ring, readings at the current setting and either side,
 //    a least-squares fit of 1/drop = A + B cos + C sin weighted by the drop's
 //    own noise, and the ring goes to the fitted peak, unless a reading along
@@ -362,7 +373,17 @@ public:
         // Linear law: the settings span one period. Power law: unknown until
         // the through pass (or the first drop cycle) has measured it.
         slopeRad_.assign(rings_, power_ ? 0.0 : kTwoPi);
+        // Every reading, also those inside an on-board sweep that an abort
+        // cuts short, counts for the best settings seen.
+        outerObserver_ = obj_.readObserver();
+        obj_.setReadObserver([this](const std::string& stage, const std::vector<double>& applied, const Reading& r) {
+            noteReading(applied, r);
+            if (outerObserver_) outerObserver_(stage, applied, r);
+        });
     }
+    ~FastRun() { obj_.setReadObserver(outerObserver_); }
+    FastRun(const FastRun&) = delete;
+    FastRun& operator=(const FastRun&) = delete;
 
     void run(const std::vector<double>& startCodes) {
         std::vector<double> start = startCodes;
@@ -381,7 +402,17 @@ public:
         const bool slopeKnown = !power_;
         if (opt_.throughPass || !slopeKnown) {
             beginStage("through-pass");
-            for (int ring = 0; ring < rings_; ++ring) throughStep(ring);
+            for (int ring = 0; ring < rings_; ++ring) {
+                if (integer_)
+                    throughDipStep(ring);
+                else
+                    throughStep(ring);
+            }
+            if (integer_) {  // rings whose dip showed no alias borrow the others' slope
+                const double slope = fallbackSlope();
+                for (double& k : slopeRad_)
+                    if (!(k > 0)) k = slope;
+            }
             endStage();
         }
 
@@ -441,17 +472,55 @@ private:
         result_.stages.push_back({stage_, obj_.readCount() - readsAtStart_, codes_, r});
     }
 
+    struct Samples {
+        std::vector<double> code, drive;
+        std::vector<Reading> reading;
+        void add(double c, double s, const Reading& r) {
+            code.push_back(c);
+            drive.push_back(s);
+            reading.push_back(r);
+        }
+        bool has(double c) const { return std::find(code.begin(), code.end(), c) != code.end(); }
+    };
+
     // Applies settings, reads, remembers the best; returns the applied settings' reading.
     Reading readAt(const std::vector<double>& codes, std::vector<double>* applied = nullptr) {
         obj_.setCodes(codes);
         std::vector<double> actual = obj_.codes();
         const Reading r = obj_.read();
-        if (bestCodes_.empty() || r.drop > bestReading_.drop) {
-            bestReading_ = r;
-            bestCodes_ = actual;
-        }
         if (applied) *applied = std::move(actual);
         return r;
+    }
+    void noteReading(const std::vector<double>& applied, const Reading& r) {
+        if (bestCodes_.empty() || r.drop > bestReading_.drop) {
+            bestReading_ = r;
+            bestCodes_ = applied;
+        }
+    }
+
+    // The highest setting ring `ring` can take (the station's limit), found
+    // without a reading.
+    double topSetting(int ring) {
+        std::vector<double> request = codes_;
+        request[ring] = codeMax_;
+        obj_.setCodes(request);
+        const double top = obj_.codes()[ring];
+        obj_.setCodes(codes_);
+        return top;
+    }
+
+    // An on-board sweep of ring `ring` (others held) over first..last by step;
+    // returns the settings swept with their readings. Leaves the ring there.
+    Samples sweepLine(int ring, int first, int last, int step) {
+        Samples samples;
+        obj_.setCodes(codes_);
+        const std::vector<Reading> readings = obj_.sweepRing(ring, first, last, step);
+        const std::vector<int> settings = Objective::sweepSettings(first, last, step);
+        for (size_t k = 0; k < readings.size() && k < settings.size(); ++k)
+            samples.add(settings[k], drive(settings[k]), readings[k]);
+        codes_ = obj_.codes();
+        haveCurrent_ = false;
+        return samples;
     }
 
     // The reading at codes_, taken once per setting.
@@ -477,16 +546,6 @@ private:
         return std::clamp(s, 0.0, 1.0);
     }
 
-    struct Samples {
-        std::vector<double> code, drive;
-        std::vector<Reading> reading;
-        void add(double c, double s, const Reading& r) {
-            code.push_back(c);
-            drive.push_back(s);
-            reading.push_back(r);
-        }
-        bool has(double c) const { return std::find(code.begin(), code.end(), c) != code.end(); }
-    };
 
     // Reads ring `ring` at each requested setting (others held), skipping repeats.
     void sampleRing(int ring, const std::vector<double>& settings, Samples& samples) {
@@ -584,6 +643,76 @@ private:
             setting = bestSampled(samples, [&](const Reading& r) { return wantMaximum ? r.thru : -r.thru; });
         }
         moveRing(ring, setting, samples);
+    }
+
+    // Stage 1 on hardware: ring `ring`'s through dip, from on-board sweeps.
+    // With rings 1..i-1 on resonance, ring i's resonance is a sharp dip of the
+    // through port (a fraction of a radian wide) on a background that the
+    // heater's crosstalk tilts, which defeats a global fit. So: a coarse sweep
+    // over the whole range finds the dips (two of them, one period apart, give
+    // the heater's slope), a fine sweep around the dip nearest home finds its
+    // bottom, and a parabola through the lowest readings refines it.
+    void throughDipStep(int ring) {
+        const int coarseStep = std::max(1, opt_.throughCoarseStepCodes);
+        const int fineStep = std::max(1, opt_.throughFineStepCodes);
+        const int top = static_cast<int>(topSetting(ring));
+        const std::vector<double> lineCentre = codes_;
+        const Samples coarse = sweepLine(ring, 0, top, coarseStep);
+        codes_ = lineCentre;
+        const int m = static_cast<int>(coarse.code.size());
+        if (m < 3) return;
+        std::vector<double> thru = thruOf(coarse);
+        std::vector<double> sorted = thru;
+        std::nth_element(sorted.begin(), sorted.begin() + m / 2, sorted.end());
+        const double background = sorted[m / 2];
+        const int deepest = static_cast<int>(std::min_element(thru.begin(), thru.end()) - thru.begin());
+        const double depth = background - thru[deepest];
+        if (!(depth > 0)) return;
+        // dips: local minima at least half as deep as the deepest, in drive
+        std::vector<double> dipDrive;
+        for (int k = 0; k < m; ++k) {
+            const bool lower = (k == 0 || thru[k] < thru[k - 1]) && (k == m - 1 || thru[k] <= thru[k + 1]);
+            if (!lower || background - thru[k] < opt_.throughAliasDepthFraction * depth) continue;
+            double s = coarse.drive[k];
+            if (k > 0 && k < m - 1) s = parabolaVertex(coarse.drive[k - 1], coarse.drive[k], coarse.drive[k + 1], thru[k - 1], thru[k], thru[k + 1]);
+            dipDrive.push_back(s);
+        }
+        if (dipDrive.size() >= 2) {
+            // neighbouring dips one period apart
+            double spacing = std::numeric_limits<double>::infinity();
+            for (size_t k = 1; k < dipDrive.size(); ++k) spacing = std::min(spacing, dipDrive[k] - dipDrive[k - 1]);
+            const double slope = kTwoPi / spacing;
+            if (slope >= opt_.minFullScalePhaseRad && slope <= opt_.maxFullScalePhaseRad) slopeRad_[ring] = slope;
+        }
+        // the dip nearest home
+        double chosen = coarse.code[deepest];
+        double bestDistance = std::numeric_limits<double>::infinity();
+        for (double s : dipDrive) {
+            const double c = codeForDrive(s);
+            if (std::fabs(c - homeSetting_) < bestDistance) {
+                bestDistance = std::fabs(c - homeSetting_);
+                chosen = std::round(c);
+            }
+        }
+        const int first = std::max(0, static_cast<int>(chosen) - coarseStep);
+        const int last = std::min(top, static_cast<int>(chosen) + coarseStep);
+        const Samples fine = sweepLine(ring, first, last, fineStep);
+        codes_ = lineCentre;
+        const std::vector<double> fineThru = thruOf(fine);
+        const int n = static_cast<int>(fine.code.size());
+        const int low = static_cast<int>(std::min_element(fineThru.begin(), fineThru.end()) - fineThru.begin());
+        double setting = fine.code[low];
+        if (low > 0 && low < n - 1)
+            setting = std::round(parabolaVertex(fine.code[low - 1], fine.code[low], fine.code[low + 1], fineThru[low - 1], fineThru[low], fineThru[low + 1]));
+        setting = std::clamp(setting, 0.0, static_cast<double>(top));
+        moveRing(ring, setting, fine);
+    }
+
+    static double parabolaVertex(double x0, double x1, double x2, double y0, double y1, double y2) {
+        const double d1 = (y1 - y0) / (x1 - x0), d2 = (y2 - y1) / (x2 - x1);
+        const double curvature = (d2 - d1) / (x2 - x0);
+        if (!(curvature > 0)) return x1;
+        return std::clamp(0.5 * (x0 + x1) - d1 / (2 * curvature), std::min(x0, x2), std::max(x0, x2));
     }
 
     // Stage 2 for one ring; returns how far it moved (codes or phase).
@@ -908,6 +1037,7 @@ public:
 
 private:
     Objective& obj_;
+    Objective::ReadObserver outerObserver_;
     const FastOptions& opt_;
     AlignmentResult& result_;
     int rings_;

@@ -45,9 +45,21 @@ struct FastOptions {
     // sinusoids exactly.
     int throughSamplesKnownSlope = 5;
     // Readings per ring, spread evenly in heater power over the whole range,
-    // when the slope is unknown: the fit needs the slope too (its estimate is
-    // rough; the first drop cycle measures it again).
+    // when the slope is unknown and settings are continuous: the fit needs the
+    // slope too (its estimate is rough; the first drop cycle measures it again).
     int throughSamplesUnknownSlope = 20;
+    // Integer codes (hardware): each ring's through dip is found by on-board
+    // sweeps instead (one round trip each): a coarse one over the whole range
+    // in steps of this many codes (8: about 0.5 rad apart at full power, finer
+    // than a dip is wide) ...
+    int throughCoarseStepCodes = 8;
+    // ... then a fine one over one coarse step either side of the dip nearest
+    // home, in steps of this many codes.
+    int throughFineStepCodes = 2;
+    // Local minima of the coarse sweep at least this fraction as deep as the
+    // deepest are the same resonance one period apart (their spacing gives the
+    // heater's slope); shallower ones are other rings' features.
+    double throughAliasDepthFraction = 0.9;
     // Where to look for the phase a heater adds at full scale (the slope): the
     // chips are specified to reach one FSR plus crosstalk, with some spare.
     double minFullScalePhaseRad = 1.0 * 6.283185307179586;

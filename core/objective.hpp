@@ -75,6 +75,7 @@ public:
     using ReadObserver =
         std::function<void(const std::string& stage, const std::vector<double>& codes, const Reading& reading)>;
     void setReadObserver(ReadObserver observer) { observer_ = std::move(observer); }
+    const ReadObserver& readObserver() const { return observer_; }
 
 protected:
     // Implementations call checkAbort() before each reading and recordRead()
