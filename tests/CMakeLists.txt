@@ -32,6 +32,7 @@ if(RINGALIGN_GUI)
 endif()
 
 add_subdirectory(bench)
+add_subdirectory(firmware)
 if(RINGALIGN_FUZZ)
   add_subdirectory(fuzz)
 endif()
