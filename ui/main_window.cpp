@@ -113,16 +113,18 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     trafficCheck_->setToolTip("List every line sent to and received from the board and the laser "
                               "(> sent, < received; long lines cut at 160 characters)");
     connect(trafficCheck_, &QCheckBox::toggled, this, [this](bool shown) { worker_->setTrafficShown(shown); });
-    auto* logPanel = new QWidget;
-    auto* logLayout = new QVBoxLayout(logPanel);
-    logLayout->setContentsMargins(0, 0, 0, 0);
-    logLayout->setSpacing(2);
-    logLayout->addWidget(trafficCheck_);
-    logLayout->addWidget(logPane_, 1);
     auto* logDock = new QDockWidget("Log", this);
     logDock->setObjectName("logDock");
     logDock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
-    logDock->setWidget(logPanel);
+    logDock->setWidget(logPane_);
+    // The checkbox rides in the dock's title bar: the pane keeps every row it had.
+    auto* logTitle = new QWidget;
+    auto* logTitleRow = new QHBoxLayout(logTitle);
+    logTitleRow->setContentsMargins(4, 1, 4, 1);
+    logTitleRow->addWidget(new QLabel("Log"));
+    logTitleRow->addStretch(1);
+    logTitleRow->addWidget(trafficCheck_);
+    logDock->setTitleBarWidget(logTitle);
     addDockWidget(Qt::BottomDockWidgetArea, logDock);
     resizeDocks({logDock}, {90}, Qt::Vertical);
 
