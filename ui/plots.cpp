@@ -369,6 +369,10 @@ void ConvergencePlot::append(const std::vector<double>& dropReadings, const std:
 
 void ConvergencePlot::showPhaseError(bool show) {
     phaseError_->setVisible(show);
+    // No legend entry for a curve hardware cannot have. Qwt 6.1 tells the legend
+    // only while the attribute is on: taking it off needs the update asked for.
+    phaseError_->setItemAttribute(QwtPlotItem::Legend, show);
+    updateLegend(phaseError_);
     enableAxis(yRight, show);
 }
 

@@ -7,6 +7,7 @@
 #include <QTabWidget>
 #include <QTimer>
 #include <chrono>
+#include <qwt_legend_label.h>
 
 #include "emulator.hpp"
 #include "gui_test_support.hpp"
@@ -86,6 +87,13 @@ private slots:
         QVERIFY(limitInForceV > 1.0 - dacStepV);
         QCOMPARE(window.heaterPlot()->limitV(), limitInForceV);
         const int limitCode = static_cast<int>(std::lround(limitInForceV / dacStepV));
+        // Hardware cannot observe ring phases: the convergence plot neither draws nor lists them.
+        QStringList legend;
+        for (auto* label : window.convergencePlot()->findChildren<QwtLegendLabel*>())
+            if (label->isVisibleTo(window.convergencePlot()))  // a removed entry is hidden, deleted later
+                legend << label->data().title().text();
+        QCOMPARE(legend.size(), 2);
+        QVERIFY2(!legend.join(',').contains("Phase"), qPrintable(legend.join(',')));
         // The board's identify went by in the log, with its reply.
         QTRY_VERIFY_WITH_TIMEOUT(logText(window).contains(QRegularExpression("board > #\\d+ ID\\n")), 5000);
         QVERIFY(logText(window).contains(QRegularExpression("board < #\\d+ OK \\S+ fw=")));
