@@ -413,6 +413,16 @@ public:
                 for (double& k : slopeRad_)
                     if (!(k > 0)) k = slope;
             }
+            // The pass ends where the through minima are. When a later ring's
+            // minimum was not its resonance, the drop there is buried although
+            // a setting read on the way gave a far stronger one: start there.
+            if (bestReading_.drop > opt_.restartFromBestDropRatio * currentReading().drop) {
+                obj_.setCodes(bestCodes_);
+                codes_ = obj_.codes();
+                current_ = bestReading_;
+                haveCurrent_ = true;
+                currentPredicted_ = false;
+            }
             endStage();
         }
 

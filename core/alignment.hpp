@@ -60,6 +60,9 @@ struct FastOptions {
     // deepest are the same resonance one period apart (their spacing gives the
     // heater's slope); shallower ones are other rings' features.
     double throughAliasDepthFraction = 0.9;
+    // After the pass: when a setting read during it gave a drop this many
+    // times stronger than the pass's end, the drop cycles start from there.
+    double restartFromBestDropRatio = 10.0;
     // Where to look for the phase a heater adds at full scale (the slope): the
     // chips are specified to reach one FSR plus crosstalk, with some spare.
     double minFullScalePhaseRad = 1.0 * 6.283185307179586;
