@@ -416,7 +416,7 @@ public:
             // The pass ends where the through minima are. When a later ring's
             // minimum was not its resonance, the drop there is buried although
             // a setting read on the way gave a far stronger one: start there.
-            if (bestReading_.drop > opt_.restartFromBestDropRatio * currentReading().drop) {
+            if (integer_ && bestReading_.drop > opt_.restartFromBestDropRatio * currentReading().drop) {
                 obj_.setCodes(bestCodes_);
                 codes_ = obj_.codes();
                 current_ = bestReading_;
