@@ -667,6 +667,8 @@ void MainWindow::logLine(const QString& line) {
 
 void MainWindow::onTraffic(const QStringList& lines) {
     // One append per batch: a run's thousands of round trips never flood the event loop.
+    ++trafficBatches_;
+    trafficLines_ += lines.size();
     if (trafficCheck_->isChecked()) logPane_->appendPlainText(lines.join('\n'));
 }
 

@@ -55,6 +55,9 @@ public:
     const std::optional<Session>& lastSession() const { return session_; }
     QString statusError() const;
     int snapshotsApplied() const { return snapshotsApplied_; }
+    // Device traffic received from the worker: batches and the lines in them.
+    int trafficBatches() const { return trafficBatches_; }
+    long trafficLines() const { return trafficLines_; }
     double lastAbortLatencyMs() const { return lastAbortLatencyMs_; }
     // Points of the simulator's live spectrum during a run (default 2001).
     void setLiveSpectrumPoints(int points) { livePoints_ = points; }
@@ -153,6 +156,8 @@ private:
     std::unique_ptr<SimulatedChip> chip_;  // GUI-side copy of a simulator's chip: phases, map, live spectra
     bool running_ = false;
     int snapshotsApplied_ = 0;
+    int trafficBatches_ = 0;
+    long trafficLines_ = 0;
     double lastAbortLatencyMs_ = -1;
     int livePoints_ = kDisplayPoints;
     bool busy_ = false;                // a connect or sweep in flight

@@ -2,6 +2,7 @@
 // heater limit typed into the hardware panel holds on the board for a whole
 // run and is the limit the heater plot draws.
 #include <QCheckBox>
+#include <QElapsedTimer>
 #include <QPlainTextEdit>
 #include <QRegularExpression>
 #include <QTabWidget>
@@ -110,8 +111,20 @@ private slots:
         typeTarget(window, 1550.6);
         chooseMethod(window, "fast");
         QSignalSpy finished(&window, &MainWindow::alignmentFinished);
+        const int batchesBefore = window.trafficBatches();
+        const long linesBefore = window.trafficLines();
+        QElapsedTimer runClock;
+        runClock.start();
         click(window, "alignButton");
         QVERIFY(finished.wait(120000));
+        const double runS = runClock.elapsed() / 1000.0;
+        const int batches = window.trafficBatches() - batchesBefore;
+        const long lines = window.trafficLines() - linesBefore;
+        // Batched at the snapshot rate (~30 Hz, plus one before each of the worker's own log lines).
+        qInfo("traffic: %ld lines in %d batches over %.1f s", lines, batches, runS);
+        QVERIFY(lines > 1000);
+        QVERIFY(batches * 10 < lines);
+        QVERIFY(batches <= 35 * runS + 30);
         sampler.stop();
         for (int code : emulator.heaterCodes()) highestApplied = std::max(highestApplied, code);
 
