@@ -66,9 +66,11 @@ class HardwareAlign : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(HardwareAlign, FastAlignsADemoDieThroughTheEmulator) {
     const Outcome o = alignThroughEmulator(GetParam(), AlignmentMethod::Fast, "A");
-    EXPECT_LT(o.dropBelowAlignedDb, 1.0);
+    EXPECT_LT(o.dropBelowAlignedDb, 0.2);  // the study's success rule
     EXPECT_TRUE(o.heatersWithinLimit);
-    EXPECT_LT(o.boardRoundTrips, 400);
+    // the through pass sweeps on board: fewer round trips than readings, under the 200
+    EXPECT_LT(o.boardRoundTrips, 200);
+    EXPECT_GT(o.reads, o.boardRoundTrips + 100);
     EXPECT_EQ(o.laserRoundTrips, 0) << "the laser stays put during an alignment";
 }
 

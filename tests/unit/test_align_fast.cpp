@@ -175,8 +175,8 @@ TEST(FastHardware, KnownAnswerChipsEndOnResonance) {
 }
 
 TEST(FastHardware, AlignsMostRandomChipsWithinTheirReadBudget) {
-    // Noise, crosstalk, 8-bit codes. The method does not yet align every chip
-    // (bench_fast gives the rate on 10,000); this holds it to what it does.
+    // Noise, crosstalk, 8-bit codes: every chip within the study's 0.2 dB
+    // (bench_fast and `ringalign study` give the rate on 10,000).
     StudyOptions options;
     options.method = AlignmentMethod::Fast;
     options.mode = StudyMode::Hardware;
@@ -186,9 +186,9 @@ TEST(FastHardware, AlignsMostRandomChipsWithinTheirReadBudget) {
     for (int trial = 0; trial < trials; ++trial) {
         const StudyTrial t = runStudyTrial(options, trial);
         if (t.success) ++aligned;
-        EXPECT_LE(t.reads, 700) << "trial " << trial;
+        EXPECT_LE(t.reads, 800) << "trial " << trial;
     }
-    EXPECT_GE(aligned, trials * 85 / 100);
+    EXPECT_EQ(aligned, trials);
 }
 
 TEST(FastHardware, CodesStayInRange) {
