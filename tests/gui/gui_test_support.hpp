@@ -9,9 +9,14 @@
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QSpinBox>
+#include <QTabWidget>
 #include <QTemporaryDir>
 #include <QTest>
 
+#include <chrono>
+
+#include "chip.hpp"
+#include "emulator.hpp"
 #include "main_window.hpp"
 #include "wafer_map.hpp"
 
@@ -50,6 +55,26 @@ inline void click(MainWindow& window, const char* button) {
 }
 
 inline QString labelText(MainWindow& window, const char* name) { return child<QLabel>(window, name)->text(); }
+
+// The emulated station of the hardware GUI tests: demo die C behind a
+// TSL-570 that tunes at once.
+inline devices::EmulatorOptions emulatedStation() {
+    devices::EmulatorOptions options;
+    options.chip = demoDie("C");
+    options.laserModel = "santec-tsl570";
+    options.laser.tuneTime = std::chrono::milliseconds(1);
+    options.laser.ldOnTime = std::chrono::milliseconds(1);
+    return options;
+}
+
+// The hardware tab filled in with the emulator's ports, as a user would.
+inline void chooseEmulatedPorts(MainWindow& window, const devices::Emulator& emulator) {
+    child<QTabWidget>(window, "stationTabs")->setCurrentIndex(1);
+    child<QComboBox>(window, "boardPort")->setCurrentText(QString::fromStdString(emulator.boardPath()));
+    child<QComboBox>(window, "laserPort")->setCurrentText(QString::fromStdString(emulator.laserPath()));
+    auto* model = child<QComboBox>(window, "laserModel");
+    model->setCurrentIndex(model->findText("santec-tsl570"));
+}
 
 }  // namespace ringalign::ui::test
 

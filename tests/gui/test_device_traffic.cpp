@@ -21,23 +21,6 @@ using namespace ringalign::ui::test;
 
 namespace {
 
-EmulatorOptions emulatedStation() {
-    EmulatorOptions options;
-    options.chip = demoDie("C");
-    options.laserModel = "santec-tsl570";
-    options.laser.tuneTime = std::chrono::milliseconds(1);
-    options.laser.ldOnTime = std::chrono::milliseconds(1);
-    return options;
-}
-
-void connectTo(MainWindow& window, const Emulator& emulator) {
-    child<QTabWidget>(window, "stationTabs")->setCurrentIndex(1);
-    child<QComboBox>(window, "boardPort")->setCurrentText(QString::fromStdString(emulator.boardPath()));
-    child<QComboBox>(window, "laserPort")->setCurrentText(QString::fromStdString(emulator.laserPath()));
-    auto* model = child<QComboBox>(window, "laserModel");
-    model->setCurrentIndex(model->findText("santec-tsl570"));
-}
-
 QString logText(MainWindow& window) { return child<QPlainTextEdit>(window, "logPane")->toPlainText(); }
 
 // The highest heater code in every board request the log shows (SET, SETALL, SETREAD, SWEEP).
@@ -68,7 +51,7 @@ private slots:
         emulator.start();
         MainWindow window;
         window.show();
-        connectTo(window, emulator);
+        chooseEmulatedPorts(window, emulator);
         auto* limit = child<QDoubleSpinBox>(window, "voltageLimitSpin");
         QVERIFY(!limit->toolTip().isEmpty());
         QVERIFY(!child<QSpinBox>(window, "watchdogSpin")->toolTip().isEmpty());

@@ -18,11 +18,7 @@ class UnplugTest : public QObject {
     Q_OBJECT
 private slots:
     void unpluggedBoardShowsInTheStatus() {
-        EmulatorOptions options;
-        options.chip = demoDie("C");
-        options.laserModel = "santec-tsl570";
-        options.laser.tuneTime = std::chrono::milliseconds(1);
-        options.laser.ldOnTime = std::chrono::milliseconds(1);
+        EmulatorOptions options = emulatedStation();
         // Past connecting and the 401-point spectrum before the run, into the alignment.
         options.faults.closeBoardAfter = 600;
         Emulator emulator(options);
@@ -30,11 +26,7 @@ private slots:
 
         MainWindow window;
         window.show();
-        child<QTabWidget>(window, "stationTabs")->setCurrentIndex(1);
-        child<QComboBox>(window, "boardPort")->setCurrentText(QString::fromStdString(emulator.boardPath()));
-        child<QComboBox>(window, "laserPort")->setCurrentText(QString::fromStdString(emulator.laserPath()));
-        auto* model = child<QComboBox>(window, "laserModel");
-        model->setCurrentIndex(model->findText("santec-tsl570"));
+        chooseEmulatedPorts(window, emulator);
         QSignalSpy connected(&window, &MainWindow::stationConnected);
         click(window, "connectButton");
         QVERIFY(connected.wait(20000));
