@@ -72,6 +72,7 @@
 //
 // The best reading seen is tracked throughout; on abort (Objective::read()
 // throws AlignmentAborted) those settings are applied and the result says so.
+#include <cstdlib>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -453,6 +454,7 @@ public:
             polish();
             endStage();
         }
+        if (power_ && integer_) escapeEdges();
         finish();
     }
 
@@ -591,6 +593,8 @@ private:
         }
         double best = nearSetting, bestValue = -std::numeric_limits<double>::infinity();
         for (double c : candidates) {
+            // a branch being tried stays within half a period of where it is
+            if (branchLocked_ && std::fabs(drive(c) - drive(nearSetting)) > 0.5 * period) continue;
             const double v = predict(slope * drive(c));
             const double tolerance = 1e-9 * std::fabs(v);
             if (v > bestValue + tolerance ||
@@ -662,31 +666,73 @@ private:
     // over the whole range finds the dips (two of them, one period apart, give
     // the heater's slope), a fine sweep around the dip nearest home finds its
     // bottom, and a parabola through the lowest readings refines it.
-    void throughDipStep(int ring) {
-        const int coarseStep = std::max(1, opt_.throughCoarseStepCodes);
-        const int fineStep = std::max(1, opt_.throughFineStepCodes);
-        const int top = static_cast<int>(topSetting(ring));
+    void setRingAndApply(int ring, double setting) {
+        codes_[ring] = setting;
+        obj_.setCodes(codes_);
+        codes_ = obj_.codes();
+        haveCurrent_ = false;
+    }
+
+    // The coarse sweep of one ring over its whole range and the dips it shows.
+    struct CoarseDips {
+        Samples coarse;
+        std::vector<double> dipDrive;  // aliases of the deepest dip, in drive
+        int deepest = -1;
+        bool split = false;            // a shallower dip that is no alias: the next ring is near resonance
+    };
+    CoarseDips coarseDips(int ring, int top, int coarseStep) {
+        CoarseDips d;
         const std::vector<double> lineCentre = codes_;
-        const Samples coarse = sweepLine(ring, 0, top, coarseStep);
+        d.coarse = sweepLine(ring, 0, top, coarseStep);
         codes_ = lineCentre;
+        const Samples& coarse = d.coarse;
         const int m = static_cast<int>(coarse.code.size());
-        if (m < 3) return;
+        if (m < 3) return d;
         std::vector<double> thru = thruOf(coarse);
         std::vector<double> sorted = thru;
         std::nth_element(sorted.begin(), sorted.begin() + m / 2, sorted.end());
         const double background = sorted[m / 2];
         const int deepest = static_cast<int>(std::min_element(thru.begin(), thru.end()) - thru.begin());
         const double depth = background - thru[deepest];
-        if (!(depth > 0)) return;
-        // dips: local minima at least half as deep as the deepest, in drive
-        std::vector<double> dipDrive;
+        if (!(depth > 0)) return d;
+        d.deepest = deepest;
         for (int k = 0; k < m; ++k) {
             const bool lower = (k == 0 || thru[k] < thru[k - 1]) && (k == m - 1 || thru[k] <= thru[k + 1]);
-            if (!lower || background - thru[k] < opt_.throughAliasDepthFraction * depth) continue;
+            if (!lower) continue;
+            const double own = background - thru[k];
+            if (own < opt_.throughAliasDepthFraction * depth) {
+                if (own >= opt_.throughSplitDepthFraction * depth) d.split = true;
+                continue;
+            }
             double s = coarse.drive[k];
             if (k > 0 && k < m - 1) s = parabolaVertex(coarse.drive[k - 1], coarse.drive[k], coarse.drive[k + 1], thru[k - 1], thru[k], thru[k + 1]);
-            dipDrive.push_back(s);
+            d.dipDrive.push_back(s);
         }
+        return d;
+    }
+
+    void throughDipStep(int ring) {
+        const int coarseStep = std::max(1, opt_.throughCoarseStepCodes);
+        const int fineStep = std::max(1, opt_.throughFineStepCodes);
+        const int top = static_cast<int>(topSetting(ring));
+        CoarseDips dips = coarseDips(ring, top, coarseStep);
+        // ring 1 only: a later ring's sweep has tuned rings before it, whose own
+        // features are legitimate second dips (FastOptions::throughSplitDepthFraction)
+        if (dips.split && ring == 0 && rings_ > 1) {
+            const double before = codes_[1];
+            const double s = drive(before), d = opt_.throughSplitDetuneDrive;
+            setRingAndApply(1, settingForDrive(s + d <= 1.0 ? s + d : std::max(0.0, s - d)));
+            CoarseDips detuned = coarseDips(ring, top, coarseStep);
+            if (!detuned.split)
+                dips = std::move(detuned);
+            else
+                setRingAndApply(1, before);
+        }
+        if (dips.deepest < 0) return;
+        const Samples& coarse = dips.coarse;
+        const std::vector<double>& dipDrive = dips.dipDrive;
+        const int deepest = dips.deepest;
+        const std::vector<double> lineCentre = codes_;
         if (dipDrive.size() >= 2) {
             // neighbouring dips one period apart
             double spacing = std::numeric_limits<double>::infinity();
@@ -979,10 +1025,42 @@ private:
         return request;
     }
 
+    // After the polish: a ring left at an end of its range may have its optimum
+    // beyond that end, out of reach of every local step (a neighbour's crosstalk
+    // or a slope misjudged by a few per cent put it there). Its alias one period
+    // away is in range: try that branch, re-tune the others around it, and keep
+    // whichever branch reads the stronger drop.
+    void escapeEdges() {
+        std::vector<double> request = codes_;
+        bool pinned = false;
+        for (int ring = 0; ring < rings_; ++ring) {
+            const double period = kTwoPi / slopeRad_[ring];
+            const double top = drive(topSetting(ring));
+            const double s = drive(codes_[ring]);
+            double alias = s;
+            const double margin = opt_.edgeEscapeMarginRad / slopeRad_[ring];
+            if (s <= margin && s + period <= top) alias = s + period;
+            if (s >= top - margin && s - period >= 0) alias = s - period;
+            if (alias == s) continue;
+            request[ring] = settingForDrive(alias);
+            pinned = true;
+        }
+        if (!pinned) return;
+        beginStage("edge-escape");
+        codes_ = request;
+        haveCurrent_ = false;
+        branchLocked_ = true;
+        dropCycles(3, false);
+        if (opt_.maxJointSteps > 0) jointStage();
+        branchLocked_ = false;
+        polishFrom(codes_, currentReading());
+        polish();  // from the best of both branches
+        endStage();
+    }
+
     // Stage 3: single-code steps from the best reading while they improve it.
-    void polish() {
-        std::vector<double> best = bestCodes_;
-        Reading bestReading = bestReading_;
+    void polish() { polishFrom(bestCodes_, bestReading_); }
+    void polishFrom(std::vector<double> best, Reading bestReading) {
         for (int pass = 0; pass < opt_.maxPolishPasses; ++pass) {
             bool improved = false;
             for (int ring = 0; ring < rings_; ++ring) {
@@ -1060,6 +1138,7 @@ private:
     Reading current_;
     bool haveCurrent_ = false;
     bool currentPredicted_ = false;  // current_ is a fit's prediction, not a reading
+    bool branchLocked_ = false;      // settings stay in the period they are in
     std::vector<double> bestCodes_;
     Reading bestReading_;
     std::string stage_;

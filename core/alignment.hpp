@@ -60,6 +60,14 @@ struct FastOptions {
     // deepest are the same resonance one period apart (their spacing gives the
     // heater's slope); shallower ones are other rings' features.
     double throughAliasDepthFraction = 0.9;
+    // Ring 1 is swept first, with no tuned ring before it, so alone it shows one
+    // dip per period. A second dip at least this fraction as deep that is no
+    // alias is the ring 1 / ring 2 supermode splitting: ring 2 sits near
+    // resonance and neither dip is ring 1's. Ring 2 then moves by this much
+    // drive (a third of a period or more) and ring 1 is swept again; if that
+    // sweep shows a split too, ring 2 goes back and the first sweep stands.
+    double throughSplitDepthFraction = 0.3;
+    double throughSplitDetuneDrive = 0.35;
     // After the pass: when a setting read during it gave a drop this many
     // times stronger than the pass's end, the drop cycles start from there.
     double restartFromBestDropRatio = 10.0;
@@ -103,6 +111,12 @@ struct FastOptions {
     // this phase of an end of its range moves to its alias one period away
     // (when that is in range), where it can follow its optimum.
     double edgeMarginRad = 0.4;
+    // Integer codes, after the polish: a ring within this phase of an end of its
+    // range may have its optimum beyond that end, where no local step reaches
+    // (the jump to the alias warms its neighbours, so a reading there is worse
+    // until they follow). Its alias branch is tried with the others re-tuned
+    // around it, and the branch with the stronger drop is kept.
+    double edgeEscapeMarginRad = 0.15;
     // Probe offset per ring, in phase: small where readings are exact (the
     // model's cubic terms are the error), larger where noise would swamp them.
     double jointProbeKnownSlopeRad = 0.03;
