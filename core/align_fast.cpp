@@ -43,9 +43,16 @@
 //    around the dip nearest home, and the dip's bottom is taken from the
 //    readings; two dips one period apart give the heater's slope (rings with
 //    one dip borrow the others'). Crosstalk-free, the through minimum of a ring
-//    is at its resonance for ~90 % of the random states of the later rings; on
-//    the rest the drop cycles start far out (the drop median after the pass is
-//    ~1 dB under the aligned peak, p90 ~16 dB).
+//    is at its resonance for ~90 % of the random states of the later rings.
+//    Two cases are not, and each left the drop trapped where no single-ring
+//    move gets out: (a) ring 2 sits near resonance while ring 1 is swept; the
+//    pair's supermodes split ring 1's dip in two, neither at its resonance.
+//    Ring 1 alone shows one dip per period, so a second dip that is no alias
+//    means exactly this: ring 2 moves a third of a period and ring 1 is swept
+//    again. (b) with rings 1..i-1 tuned, ring i at resonance and ring i half a
+//    period off both make through minima, and the off one can be deeper. Only
+//    the first passes light on, so once the drop stands out of its noise in a
+//    sweep, the minimum where it peaks is the resonance.
 // 2. drop-cycles. Per ring, readings at the current setting and either side,
 //    a least-squares fit of 1/drop = A + B cos + C sin weighted by the drop's
 //    own noise, and the ring goes to the fitted peak, unless a reading along
@@ -69,6 +76,10 @@
 // 4. grid-polish (integer codes only). The fits find a continuous optimum; on
 //    the 8-bit grid the best code combination is found by a hill-climb of
 //    single-code steps from the best reading, each judged by a real reading.
+// 5. edge-escape (integer codes, only when needed). A ring left within a
+//    fraction of a radian of an end of its range may want to go beyond it;
+//    its alias a period away is tried, the others re-tuned around it, and the
+//    branch with the stronger drop kept.
 //
 // The best reading seen is tracked throughout; on abort (Objective::read()
 // throws AlignmentAborted) those settings are applied and the result says so.
@@ -676,9 +687,9 @@ private:
     // The coarse sweep of one ring over its whole range and the dips it shows.
     struct CoarseDips {
         Samples coarse;
-        std::vector<double> dipDrive;  // aliases of the deepest dip, in drive
-        int deepest = -1;
-        bool split = false;            // a shallower dip that is no alias: the next ring is near resonance
+        std::vector<double> dipDrive;  // the ring's resonance and its aliases, in drive
+        int reference = -1;            // the coarse sample taken as the resonance
+        bool split = false;            // a dip of some depth that is no alias (FastOptions::throughSplitDepthFraction)
     };
     CoarseDips coarseDips(int ring, int top, int coarseStep) {
         CoarseDips d;
@@ -695,13 +706,46 @@ private:
         const int deepest = static_cast<int>(std::min_element(thru.begin(), thru.end()) - thru.begin());
         const double depth = background - thru[deepest];
         if (!(depth > 0)) return d;
-        d.deepest = deepest;
+        std::vector<int> minima, deepMinima;  // local minima; those of some depth (dips, aliases, splits)
         for (int k = 0; k < m; ++k) {
             const bool lower = (k == 0 || thru[k] < thru[k - 1]) && (k == m - 1 || thru[k] <= thru[k + 1]);
             if (!lower) continue;
-            const double own = background - thru[k];
-            if (own < opt_.throughAliasDepthFraction * depth) {
-                if (own >= opt_.throughSplitDepthFraction * depth) d.split = true;
+            minima.push_back(k);
+            if (background - thru[k] >= opt_.throughSplitDepthFraction * depth) deepMinima.push_back(k);
+        }
+        // The drop near each minimum (the coarse step can straddle its peak).
+        std::vector<double> drop;
+        for (const Reading& r : coarse.reading) drop.push_back(r.drop);
+        auto dropNear = [&](int k) {
+            double v = drop[k];
+            if (k > 0) v = std::max(v, drop[k - 1]);
+            if (k < m - 1) v = std::max(v, drop[k + 1]);
+            return v;
+        };
+        std::vector<double> sortedDrop = drop;
+        std::nth_element(sortedDrop.begin(), sortedDrop.begin() + m / 2, sortedDrop.end());
+        const double dropBackground = std::max(sortedDrop[m / 2], 0.0);
+        // Which minimum is the ring's resonance: the deepest, unless the drop,
+        // once it stands out of its background, clearly peaks at another (with
+        // the earlier rings tuned, ring i at resonance and ring i a half period
+        // off both make through minima; only the first passes light on).
+        int strongest = deepest;
+        for (int k : minima)
+            if (dropNear(k) > dropNear(strongest)) strongest = k;
+        const double ratio = opt_.throughDropInformsRatio;
+        const bool dropInforms = dropNear(strongest) > ratio * dropBackground;
+        const int reference = dropInforms && dropNear(strongest) > ratio * dropNear(deepest) ? strongest : deepest;
+        d.reference = reference;
+        const double refDepth = background - thru[reference];
+        // Aliases of the reference: one period away, the same resonance. By the
+        // drop where it shows (a heater's crosstalk makes the through depths of
+        // aliases differ), else by depth.
+        for (int k : dropInforms ? minima : deepMinima) {
+            const bool alias = dropInforms ? dropNear(k) * ratio > dropNear(reference) && dropNear(k) > ratio * dropBackground
+                                           : std::fabs(background - thru[k] - refDepth) <=
+                                                 (1.0 - opt_.throughAliasDepthFraction) * depth;
+            if (!alias) {
+                if (!dropInforms) d.split = true;
                 continue;
             }
             double s = coarse.drive[k];
@@ -728,10 +772,10 @@ private:
             else
                 setRingAndApply(1, before);
         }
-        if (dips.deepest < 0) return;
+        if (dips.reference < 0) return;
         const Samples& coarse = dips.coarse;
         const std::vector<double>& dipDrive = dips.dipDrive;
-        const int deepest = dips.deepest;
+        const int reference = dips.reference;
         const std::vector<double> lineCentre = codes_;
         if (dipDrive.size() >= 2) {
             // neighbouring dips one period apart
@@ -741,7 +785,7 @@ private:
             if (slope >= opt_.minFullScalePhaseRad && slope <= opt_.maxFullScalePhaseRad) slopeRad_[ring] = slope;
         }
         // the dip nearest home
-        double chosen = coarse.code[deepest];
+        double chosen = coarse.code[reference];
         double bestDistance = std::numeric_limits<double>::infinity();
         for (double s : dipDrive) {
             const double c = codeForDrive(s);

@@ -68,6 +68,10 @@ struct FastOptions {
     // sweep shows a split too, ring 2 goes back and the first sweep stands.
     double throughSplitDepthFraction = 0.3;
     double throughSplitDetuneDrive = 0.35;
+    // Once the drop near a through minimum stands this many times above the
+    // sweep's median drop and above the drop at the deepest minimum, that
+    // minimum is taken as the ring's resonance instead.
+    double throughDropInformsRatio = 3.0;
     // After the pass: when a setting read during it gave a drop this many
     // times stronger than the pass's end, the drop cycles start from there.
     double restartFromBestDropRatio = 10.0;
