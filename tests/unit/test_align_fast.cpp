@@ -159,7 +159,9 @@ TEST(FastIdeal, ConvergesFromTheAppendixStart) {
 
 TEST(FastHardware, KnownAnswerChipsEndOnResonance) {
     // No crosstalk, no noise: the offsets fix the answer, every ring must end on
-    // resonance within what the 8-bit grid allows.
+    // resonance within what the 8-bit grid allows. The outer rings are coupled
+    // hard to their buses, so their resonances are broad: 0.1 rad on ring 1
+    // costs only ~0.02 dB of drop, which is all the polish can see.
     const FilterDesign design = loadDesign("paper5");
     for (std::uint64_t seed : {3u, 8u, 21u, 34u, 55u}) {
         ChipSpec spec = randomChip(seed, design);
@@ -169,8 +171,11 @@ TEST(FastHardware, KnownAnswerChipsEndOnResonance) {
         const AlignmentResult r = alignFast(station, FastOptions{});
         const SimulatedChip& chip = *station.simulatedChip();
         const std::vector<double> phases = chip.ringPhasesRad(1550.0, r.codes);
-        for (int i = 0; i < 5; ++i) EXPECT_LT(std::fabs(wrapPhase(phases[i])), 0.1) << "seed " << seed << " ring " << i;
-        EXPECT_LT(chip.dropShortfallDb(1550.0, r.codes), 0.2) << "seed " << seed;
+        for (int i = 0; i < 5; ++i) {
+            const double limitRad = (i == 0 || i == 4) ? 0.15 : 0.1;
+            EXPECT_LT(std::fabs(wrapPhase(phases[i])), limitRad) << "seed " << seed << " ring " << i;
+        }
+        EXPECT_LT(chip.dropShortfallDb(1550.0, r.codes), 0.05) << "seed " << seed;
     }
 }
 
