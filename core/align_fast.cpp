@@ -398,12 +398,43 @@ public:
     FastRun& operator=(const FastRun&) = delete;
 
     void run(const std::vector<double>& startCodes) {
+        attempt(startCodes, opt_.homeDriveFraction);
+        // A run that needed far more than the usual work after the pass took a
+        // hard path: a trapped state that cost retries and long polish walks,
+        // or one it never left. The pass from another home power takes another
+        // path; the better of the two runs is kept.
+        if (power_ && integer_ && opt_.retryAfterReadsPerRing > 0 &&
+            readsAfterPass_ > static_cast<long>(opt_.retryAfterReadsPerRing) * rings_) {
+            stagePrefix_ = "retry ";
+            attempt(startCodes, opt_.retryHomeDriveFraction);
+            stagePrefix_.clear();
+            if (bestReading_.drop > currentReading().drop) {
+                obj_.setCodes(bestCodes_);
+                codes_ = obj_.codes();
+                current_ = bestReading_;
+                haveCurrent_ = true;
+                currentPredicted_ = false;
+            }
+        }
+        finish();
+    }
+
+    // On abort: the best settings seen, applied without another reading.
+    void applyBest() {
+        if (!bestCodes_.empty()) obj_.setCodes(bestCodes_);
+        result_.codes = obj_.codes();
+        result_.finalReading = bestReading_;
+    }
+
+private:
+    void attempt(const std::vector<double>& startCodes, double homeDriveFraction) {
+        attemptBestCodes_.clear();
         std::vector<double> start = startCodes;
         start.resize(rings_, 0.0);
         // Heaters start at the home power: any phase is then within half a
         // period, and a ring's tuning warms its tuned neighbours the least.
         if (power_) {
-            homeSetting_ = codeForDrive(opt_.homeDriveFraction);
+            homeSetting_ = codeForDrive(homeDriveFraction);
             if (integer_) homeSetting_ = std::round(homeSetting_);
             start.assign(rings_, homeSetting_);
         }
@@ -428,15 +459,16 @@ public:
             // The pass ends where the through minima are. When a later ring's
             // minimum was not its resonance, the drop there is buried although
             // a setting read on the way gave a far stronger one: start there.
-            if (integer_ && bestReading_.drop > opt_.restartFromBestDropRatio * currentReading().drop) {
-                obj_.setCodes(bestCodes_);
+            if (integer_ && attemptBestReading_.drop > opt_.restartFromBestDropRatio * currentReading().drop) {
+                obj_.setCodes(attemptBestCodes_);
                 codes_ = obj_.codes();
-                current_ = bestReading_;
+                current_ = attemptBestReading_;
                 haveCurrent_ = true;
                 currentPredicted_ = false;
             }
             endStage();
         }
+        const long readsAtPassEnd = obj_.readCount();
 
         beginStage("drop-cycles");
         const int beforeJoint = power_ ? opt_.cyclesBeforeJointUnknownSlope : opt_.cyclesBeforeJointKnownSlope;
@@ -466,17 +498,9 @@ public:
             endStage();
         }
         if (power_ && integer_) escapeEdges();
-        finish();
+        readsAfterPass_ = obj_.readCount() - readsAtPassEnd;
     }
 
-    // On abort: the best settings seen, applied without another reading.
-    void applyBest() {
-        if (!bestCodes_.empty()) obj_.setCodes(bestCodes_);
-        result_.codes = obj_.codes();
-        result_.finalReading = bestReading_;
-    }
-
-private:
     double drive(double code) const {
         const double x = code / codeMax_;
         return power_ ? x * x : x;
@@ -487,8 +511,8 @@ private:
     }
 
     void beginStage(const std::string& name) {
-        obj_.beginStage(name);
-        stage_ = name;
+        obj_.beginStage(stagePrefix_ + name);
+        stage_ = stagePrefix_ + name;
     }
     void endStage() {
         const Reading& r = currentReading();
@@ -515,6 +539,10 @@ private:
         return r;
     }
     void noteReading(const std::vector<double>& applied, const Reading& r) {
+        if (attemptBestCodes_.empty() || r.drop > attemptBestReading_.drop) {
+            attemptBestReading_ = r;
+            attemptBestCodes_ = applied;
+        }
         if (bestCodes_.empty() || r.drop > bestReading_.drop) {
             bestReading_ = r;
             bestCodes_ = applied;
@@ -1103,7 +1131,7 @@ private:
     }
 
     // Stage 3: single-code steps from the best reading while they improve it.
-    void polish() { polishFrom(bestCodes_, bestReading_); }
+    void polish() { polishFrom(attemptBestCodes_, attemptBestReading_); }
     void polishFrom(std::vector<double> best, Reading bestReading) {
         // Directions: each ring alone, then all rings together by the same
         // phase. A passband a little off the target sits on a ridge: every ring
@@ -1205,8 +1233,12 @@ private:
     bool haveCurrent_ = false;
     bool currentPredicted_ = false;  // current_ is a fit's prediction, not a reading
     bool branchLocked_ = false;      // settings stay in the period they are in
-    std::vector<double> bestCodes_;
+    std::vector<double> bestCodes_;  // over the whole run
     Reading bestReading_;
+    std::vector<double> attemptBestCodes_;  // since the current attempt's start
+    Reading attemptBestReading_;
+    long readsAfterPass_ = 0;
+    std::string stagePrefix_;
     std::string stage_;
 };
 

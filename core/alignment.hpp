@@ -121,6 +121,14 @@ struct FastOptions {
     // until they follow). Its alias branch is tried with the others re-tuned
     // around it, and the branch with the stronger drop is kept.
     double edgeEscapeMarginRad = 0.15;
+    // Integer codes: when the stages after the through pass needed more than
+    // this many reads per ring (a clean run needs ~20-30), the run took a hard
+    // path (a state the single-ring and joint moves could hardly leave). The
+    // whole method runs again with the heaters homed at the second power, so
+    // each ring takes another alias and the pass another path, and the better
+    // result is kept. 0: never.
+    int retryAfterReadsPerRing = 40;
+    double retryHomeDriveFraction = 0.2;
     // Probe offset per ring, in phase: small where readings are exact (the
     // model's cubic terms are the error), larger where noise would swamp them.
     double jointProbeKnownSlopeRad = 0.03;

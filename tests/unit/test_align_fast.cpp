@@ -188,12 +188,40 @@ TEST(FastHardware, AlignsMostRandomChipsWithinTheirReadBudget) {
     options.seed = 77;
     int aligned = 0;
     const int trials = 40;
+    std::vector<long> reads;
     for (int trial = 0; trial < trials; ++trial) {
         const StudyTrial t = runStudyTrial(options, trial);
         if (t.success) ++aligned;
-        EXPECT_LE(t.reads, 800) << "trial " << trial;
+        reads.push_back(t.reads);
+        // one run, or two when the first took a hard path (FastOptions::retryAfterReadsPerRing)
+        EXPECT_LE(t.reads, 2000) << "trial " << trial;
     }
     EXPECT_EQ(aligned, trials);
+    std::nth_element(reads.begin(), reads.begin() + trials / 2, reads.end());
+    EXPECT_LE(reads[trials / 2], 400);
+}
+
+TEST(FastHardware, HardPathRunsAgainFromTheSecondHomeAndKeepsTheBetter) {
+    // Seed 2, trial 3610 of the hardware study: from the first home the pass
+    // leaves rings 3 and 5 detuned with ring 4 between them on resonance, a
+    // state no single-ring move improves (5 dB short after ~400 reads). From
+    // the second home the pass takes another path.
+    const std::uint64_t seed = trialSeed(2, 3610);
+    const ChipSpec spec = randomChip(seed, loadDesign("paper5"));
+    FastOptions once;
+    once.retryAfterReadsPerRing = 0;
+    ChipStation first(spec, 1550.0, seed ^ 0x5EEDULL);
+    const AlignmentResult trapped = alignFast(first, once);
+    EXPECT_GT(first.simulatedChip()->dropShortfallDb(1550.0, trapped.codes), 0.2) << "no longer a hard case: pick another";
+
+    ChipStation station(spec, 1550.0, seed ^ 0x5EEDULL);
+    const AlignmentResult r = alignFast(station, FastOptions{});
+    EXPECT_LT(station.simulatedChip()->dropShortfallDb(1550.0, r.codes), 0.2);
+    bool retried = false;
+    for (const StageSummary& stage : r.stages) retried = retried || stage.stage == "retry through-pass";
+    EXPECT_TRUE(retried);
+    EXPECT_EQ(r.codes, station.codes());
+    EXPECT_GE(r.finalReading.drop, trapped.finalReading.drop);
 }
 
 TEST(FastHardware, CodesStayInRange) {
