@@ -1010,13 +1010,19 @@ private:
             }
             const Eigen::LLT<Eigen::MatrixXd> llt(hess);
             if (llt.info() != Eigen::Success) return false;  // not near a maximum of the drop
-            Eigen::VectorXd move = -llt.solve(g);
-            const double largest = move.cwiseAbs().maxCoeff();
-            if (!std::isfinite(largest)) return false;
-            if (largest > opt_.jointMaxStepRad) move *= opt_.jointMaxStepRad / largest;
-            // Take the step; halve it while it reads worse than the centre.
+            // Take the step; while it reads worse than the centre, damp it
+            // (Levenberg: H + lambda I), which shortens it most along the flat
+            // directions, where a model fitted to noisy readings is least sure.
+            const double meanCurvature = hess.diagonal().mean();
             bool accepted = false;
-            for (int attempt = 0; attempt < 3 && !accepted; ++attempt, move *= 0.5) {
+            Eigen::VectorXd move;
+            for (int attempt = 0; attempt < 3 && !accepted; ++attempt) {
+                const double lambda = attempt == 0 ? 0.0 : (attempt == 1 ? 0.1 : 1.0) * meanCurvature;
+                move = attempt == 0 ? Eigen::VectorXd(-llt.solve(g))
+                                    : Eigen::VectorXd(-(hess + lambda * Eigen::MatrixXd::Identity(n, n)).llt().solve(g));
+                const double largest = move.cwiseAbs().maxCoeff();
+                if (!std::isfinite(largest)) return false;
+                if (largest > opt_.jointMaxStepRad) move *= opt_.jointMaxStepRad / largest;
                 std::vector<double> request = centre;
                 for (int i = 0; i < n; ++i) request[i] = settingForDrive(drive(centre[i]) + move(i) / slopeRad_[i]);
                 if (request == centre) break;  // rounds to no change: nothing left for Newton to do
