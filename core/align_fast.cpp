@@ -1010,16 +1010,20 @@ private:
             }
             const Eigen::LLT<Eigen::MatrixXd> llt(hess);
             if (llt.info() != Eigen::Success) return false;  // not near a maximum of the drop
-            // Take the step; while it reads worse than the centre, damp it
-            // (Levenberg: H + lambda I), which shortens it most along the flat
-            // directions, where a model fitted to noisy readings is least sure.
+            // Take the step; while it reads worse than the centre, shorten it.
+            // Exact readings: halve it. Noisy ones: damp it (Levenberg,
+            // H + lambda I), which shortens it most along the flat directions,
+            // where a model fitted to noisy readings is least sure.
             const double meanCurvature = hess.diagonal().mean();
             bool accepted = false;
-            Eigen::VectorXd move;
+            Eigen::VectorXd move = -llt.solve(g);
             for (int attempt = 0; attempt < 3 && !accepted; ++attempt) {
-                const double lambda = attempt == 0 ? 0.0 : (attempt == 1 ? 0.1 : 1.0) * meanCurvature;
-                move = attempt == 0 ? Eigen::VectorXd(-llt.solve(g))
-                                    : Eigen::VectorXd(-(hess + lambda * Eigen::MatrixXd::Identity(n, n)).llt().solve(g));
+                if (attempt > 0 && power_) {
+                    const double lambda = (attempt == 1 ? 0.1 : 1.0) * meanCurvature;
+                    move = -(hess + lambda * Eigen::MatrixXd::Identity(n, n)).llt().solve(g);
+                } else if (attempt > 0) {
+                    move *= 0.5;
+                }
                 const double largest = move.cwiseAbs().maxCoeff();
                 if (!std::isfinite(largest)) return false;
                 if (largest > opt_.jointMaxStepRad) move *= opt_.jointMaxStepRad / largest;
@@ -1046,7 +1050,7 @@ private:
                 // continuous settings a step that fails is a model that fails.
                 return integer_;
             }
-            if (move.cwiseAbs().maxCoeff() * 2 < opt_.convergedPhaseRad) return true;
+            if (move.cwiseAbs().maxCoeff() < opt_.convergedPhaseRad) return true;  // the step taken
         }
         return true;
     }
