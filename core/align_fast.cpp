@@ -402,19 +402,21 @@ public:
         // A run that needed far more than the usual work after the pass took a
         // hard path: a trapped state that cost retries and long polish walks,
         // or one it never left. The pass from another home power takes another
-        // path; the better of the two runs is kept.
-        if (power_ && integer_ && opt_.retryAfterReadsPerRing > 0 &&
-            readsAfterPass_ > static_cast<long>(opt_.retryAfterReadsPerRing) * rings_) {
-            stagePrefix_ = "retry ";
-            attempt(startCodes, opt_.retryHomeDriveFraction);
+        // path (FastOptions::retryAfterReadsPerRing); the best run is kept.
+        const bool retries = power_ && integer_ && opt_.retryAfterReadsPerRing > 0;
+        size_t retried = 0;
+        while (retries && retried < opt_.retryHomeDriveFractions.size() &&
+               readsAfterPass_ > static_cast<long>(opt_.retryAfterReadsPerRing) * rings_) {
+            stagePrefix_ = retried == 0 ? "retry " : "retry " + std::to_string(retried + 1) + " ";
+            attempt(startCodes, opt_.retryHomeDriveFractions[retried++]);
             stagePrefix_.clear();
-            if (bestReading_.drop > currentReading().drop) {
-                obj_.setCodes(bestCodes_);
-                codes_ = obj_.codes();
-                current_ = bestReading_;
-                haveCurrent_ = true;
-                currentPredicted_ = false;
-            }
+        }
+        if (retried > 0 && bestReading_.drop > currentReading().drop) {
+            obj_.setCodes(bestCodes_);
+            codes_ = obj_.codes();
+            current_ = bestReading_;
+            haveCurrent_ = true;
+            currentPredicted_ = false;
         }
         finish();
     }

@@ -124,11 +124,11 @@ struct FastOptions {
     // Integer codes: when the stages after the through pass needed more than
     // this many reads per ring (a clean run needs ~20-30), the run took a hard
     // path (a state the single-ring and joint moves could hardly leave). The
-    // whole method runs again with the heaters homed at the second power, so
-    // each ring takes another alias and the pass another path, and the better
-    // result is kept. 0: never.
+    // whole method runs again with the heaters homed at the next power, so
+    // each ring takes another alias and the pass another path, as long as the
+    // runs stay hard and homes are left; the best result is kept. 0: never.
     int retryAfterReadsPerRing = 40;
-    double retryHomeDriveFraction = 0.2;
+    std::vector<double> retryHomeDriveFractions = {0.2, 0.7};
     // Probe offset per ring, in phase: small where readings are exact (the
     // model's cubic terms are the error), larger where noise would swamp them.
     double jointProbeKnownSlopeRad = 0.03;

@@ -193,8 +193,8 @@ TEST(FastHardware, AlignsMostRandomChipsWithinTheirReadBudget) {
         const StudyTrial t = runStudyTrial(options, trial);
         if (t.success) ++aligned;
         reads.push_back(t.reads);
-        // one run, or two when the first took a hard path (FastOptions::retryAfterReadsPerRing)
-        EXPECT_LE(t.reads, 2000) << "trial " << trial;
+        // one run, or up to three when they take hard paths (FastOptions::retryAfterReadsPerRing)
+        EXPECT_LE(t.reads, 2500) << "trial " << trial;
     }
     EXPECT_EQ(aligned, trials);
     std::nth_element(reads.begin(), reads.begin() + trials / 2, reads.end());
