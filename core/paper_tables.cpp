@@ -3,7 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+
 #include <memory>
+#include <set>
 
 #include "alignment_run.hpp"
 #include "chip.hpp"
@@ -77,20 +79,29 @@ PaperTables computePaperTables(const PaperTablesOptions& o) {
     const double referenceC = 1550.6;
     std::vector<std::string> stageOrder;
     std::map<std::string, std::vector<double>> centre, loss, band;
+    std::vector<std::vector<double>> finalCodes;
+    std::set<std::string> lastStages;
     t.table2Trials = o.repeatTrials;
+    auto record = [&](const std::string& stage, const std::vector<double>& codes) {
+        if (!centre.count(stage)) stageOrder.push_back(stage);
+        const Spectrum s =
+            station->simulatedChip()->spectrum(referenceC - 3.0, referenceC + 3.0, o.spectrumPoints, codes);
+        const PassbandMetrics m = measurePassband(s, referenceC);
+        centre[stage].push_back(m.centerNm);
+        loss[stage].push_back(m.insertionLossDb);
+        band[stage].push_back(m.bw3dbNm);
+    };
     for (int trial = 0; trial < o.repeatTrials; ++trial) {
         const AlignmentRun run = alignDie("C", referenceC, 1000 + trial, o, station, owner);
         t.table2Successes += run.success;
-        for (const StageSummary& stage : run.result.stages) {
-            if (!centre.count(stage.stage)) stageOrder.push_back(stage.stage);
-            const Spectrum s = station->simulatedChip()->spectrum(referenceC - 3.0, referenceC + 3.0, o.spectrumPoints,
-                                                                  stage.codesAtEnd);
-            const PassbandMetrics m = measurePassband(s, referenceC);
-            centre[stage.stage].push_back(m.centerNm);
-            loss[stage.stage].push_back(m.insertionLossDb);
-            band[stage.stage].push_back(m.bw3dbNm);
-        }
+        for (const StageSummary& stage : run.result.stages) record(stage.stage, stage.codesAtEnd);
+        finalCodes.push_back(run.result.codes);
+        lastStages.insert(run.result.stages.empty() ? std::string() : run.result.stages.back().stage);
     }
+    // When runs went through different stages (a `fast` retry), the last
+    // stage's row is not every run's result: add a row that is.
+    if (lastStages.size() > 1)
+        for (const std::vector<double>& codes : finalCodes) record("final", codes);
     for (const std::string& stage : stageOrder)
         t.table2.push_back({stage, summarize(centre[stage]), summarize(loss[stage]), summarize(band[stage])});
 
