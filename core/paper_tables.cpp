@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-
 #include <memory>
 #include <set>
 
