@@ -80,6 +80,10 @@
 //    fraction of a radian of an end of its range may want to go beyond it;
 //    its alias a period away is tried, the others re-tuned around it, and the
 //    branch with the stronger drop kept.
+// A hard run (more than ~40 reads per ring after the pass: the drop sat in a
+// state that no single-ring move improves, such as rings 3 and 5 both off with
+// ring 4 on resonance between them) is run again from another home power,
+// whose pass takes another path; the best result is kept.
 //
 // The best reading seen is tracked throughout; on abort (Objective::read()
 // throws AlignmentAborted) those settings are applied and the result says so.
