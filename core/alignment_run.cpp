@@ -18,6 +18,15 @@ json alignmentParametersJson(const AlignmentOptions& options) {
         p["paper"] = {{"coordinate_descent_cycles", options.paper.coordinateDescentCycles},
                       {"nelder_mead_iterations", options.paper.nelderMeadIterations},
                       {"nelder_mead_initial_step_fraction", options.paper.nelderMeadInitialStepFraction}};
+    else  // the settings a user would change; the rest are FastOptions' documented defaults
+        p["fast"] = {{"home_drive_fraction", options.fast.homeDriveFraction},
+                     {"through_coarse_step_codes", options.fast.throughCoarseStepCodes},
+                     {"through_fine_step_codes", options.fast.throughFineStepCodes},
+                     {"max_cycles", options.fast.maxCycles},
+                     {"max_joint_steps", options.fast.maxJointSteps},
+                     {"max_polish_passes", options.fast.maxPolishPasses},
+                     {"retry_after_reads_per_ring", options.fast.retryAfterReadsPerRing},
+                     {"retry_home_drive_fractions", options.fast.retryHomeDriveFractions}};
     return p;
 }
 

@@ -8,6 +8,7 @@
 
 #include "align_fast_detail.hpp"
 #include "alignment.hpp"
+#include "alignment_run.hpp"
 #include "chip.hpp"
 #include "chip_station.hpp"
 #include "ideal_objective.hpp"
@@ -259,4 +260,19 @@ TEST(FastHardware, AbortStopsBetweenReadsWithTheBestSettings) {
     EXPECT_EQ(r.codes, bestCodes);
     EXPECT_EQ(station.codes(), bestCodes);
     EXPECT_DOUBLE_EQ(r.finalReading.drop, bestDrop);
+}
+
+TEST(FastHardware, SessionParametersRecordTheFastSettings) {
+    AlignmentOptions o;
+    o.method = AlignmentMethod::Fast;
+    o.fast.retryAfterReadsPerRing = 0;
+    o.fast.retryHomeDriveFractions = {0.3};
+    o.fast.homeDriveFraction = 0.5;
+    const auto p = alignmentParametersJson(o);
+    EXPECT_EQ(p["method"], "fast");
+    EXPECT_FALSE(p.contains("paper"));
+    EXPECT_EQ(p["fast"]["retry_after_reads_per_ring"], 0);
+    ASSERT_EQ(p["fast"]["retry_home_drive_fractions"].size(), 1u);
+    EXPECT_DOUBLE_EQ(p["fast"]["retry_home_drive_fractions"][0].get<double>(), 0.3);
+    EXPECT_DOUBLE_EQ(p["fast"]["home_drive_fraction"].get<double>(), 0.5);
 }
