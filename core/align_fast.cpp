@@ -416,11 +416,7 @@ public:
             stagePrefix_.clear();
         }
         if (retried > 0 && bestReading_.drop > currentReading().drop) {
-            obj_.setCodes(bestCodes_);
-            codes_ = obj_.codes();
-            current_ = bestReading_;
-            haveCurrent_ = true;
-            currentPredicted_ = false;
+            applyWithReading(bestCodes_, bestReading_);
         }
         finish();
     }
@@ -466,11 +462,7 @@ private:
             // minimum was not its resonance, the drop there is buried although
             // a setting read on the way gave a far stronger one: start there.
             if (integer_ && attemptBestReading_.drop > opt_.restartFromBestDropRatio * currentReading().drop) {
-                obj_.setCodes(attemptBestCodes_);
-                codes_ = obj_.codes();
-                current_ = attemptBestReading_;
-                haveCurrent_ = true;
-                currentPredicted_ = false;
+                applyWithReading(attemptBestCodes_, attemptBestReading_);
             }
             endStage();
         }
@@ -658,11 +650,7 @@ private:
         haveCurrent_ = false;
         for (size_t k = 0; k < samples.code.size(); ++k)
             if (samples.code[k] == setting) {  // a reading of exactly this setting: reuse it
-                obj_.setCodes(codes_);
-                codes_ = obj_.codes();
-                current_ = samples.reading[k];
-                haveCurrent_ = true;
-                currentPredicted_ = false;
+                applyWithReading(codes_, samples.reading[k]);
             }
         if (integer_) return std::fabs(setting - before);
         return std::fabs(wrapPhase(slopeRad_[ring] * (drive(setting) - drive(before))));
@@ -711,6 +699,15 @@ private:
     // over the whole range finds the dips (two of them, one period apart, give
     // the heater's slope), a fine sweep around the dip nearest home finds its
     // bottom, and a parabola through the lowest readings refines it.
+    // Applies settings whose reading is already known (taken earlier, not a prediction).
+    void applyWithReading(const std::vector<double>& codes, const Reading& reading) {
+        obj_.setCodes(codes);
+        codes_ = obj_.codes();
+        current_ = reading;
+        haveCurrent_ = true;
+        currentPredicted_ = false;
+    }
+
     void setRingAndApply(int ring, double setting) {
         codes_[ring] = setting;
         obj_.setCodes(codes_);
@@ -1047,11 +1044,7 @@ private:
                 }
             }
             if (!accepted) {
-                obj_.setCodes(centre);
-                codes_ = obj_.codes();
-                current_ = here;
-                haveCurrent_ = true;
-                currentPredicted_ = false;
+                applyWithReading(centre, here);
                 // On the grid: converged as far as readings can tell. With
                 // continuous settings a step that fails is a model that fails.
                 return integer_;
@@ -1177,11 +1170,7 @@ private:
             }
             if (!improved) break;
         }
-        obj_.setCodes(best);
-        codes_ = obj_.codes();
-        current_ = bestReading;
-        haveCurrent_ = true;
-        currentPredicted_ = false;
+        applyWithReading(best, bestReading);
     }
 
     // Every ring moved by the same phase, about one code of the ring whose code
