@@ -122,8 +122,10 @@ struct FastOptions {
     // around it, and the branch with the stronger drop is kept.
     double edgeEscapeMarginRad = 0.15;
     // Integer codes: when the stages after the through pass needed more than
-    // this many reads per ring (a clean run needs ~20-30), the run took a hard
-    // path (a state the single-ring and joint moves could hardly leave). The
+    // this many reads per ring, the run took a hard path (a state the
+    // single-ring and joint moves could hardly leave). On 10,000 random
+    // 5-ring chips (bench_fast) runs that aligned needed a median of 138
+    // reads there (p90 237), those that did not 240 or more. The
     // whole method runs again with the heaters homed at the next power, so
     // each ring takes another alias and the pass another path, as long as the
     // runs stay hard and homes are left; the best result is kept. 0: never.

@@ -56,6 +56,7 @@ StudyTrial idealTrial(const StudyOptions& o, const FilterResponse& response, int
     const AlignmentResult r = align(objective, methodOptions(o));
     StudyTrial t;
     t.reads = r.reads;
+    t.stages = r.stages;
     t.phaseErrorRad = objective.phaseErrorRad();
     t.success = !r.aborted && t.phaseErrorRad <= o.successPhaseRad;
     return t;
@@ -68,6 +69,7 @@ StudyTrial hardwareTrial(const StudyOptions& o, const FilterDesign& design, int 
     const SimulatedChip& chip = *station.simulatedChip();
     StudyTrial t;
     t.reads = r.reads;
+    t.stages = r.stages;
     t.phaseErrorRad = chip.phaseErrorRad(o.targetNm, r.codes);
     t.dropShortfallDb = chip.dropShortfallDb(o.targetNm, r.codes);
     t.success = !r.aborted && t.dropShortfallDb <= o.successToleranceDb;

@@ -45,6 +45,7 @@ struct StudyTrial {
     long reads = 0;
     double phaseErrorRad = 0;
     double dropShortfallDb = 0;  // hardware mode; 0 in ideal mode
+    std::vector<StageSummary> stages;  // as the method reported them
 };
 
 struct StudyResult {

@@ -1,10 +1,16 @@
 // The `fast` method's figures: success rate and reads (median, p95, max) over
 // N trials in ideal mode (uniform starts in [-pi, pi]^5 on paper5, success
 // ||phi|| <= 0.02 rad) and hardware mode (one random chip per trial, success
-// within 0.2 dB of the aligned filter's drop). Run by hand:
+// within 0.2 dB of the aligned filter's drop). Then what the hardware retry
+// (FastOptions::retryAfterReadsPerRing) rests on: with retries off, the reads
+// the stages after the through pass needed, on the runs that aligned and on
+// those that did not, and how many runs the trigger would send round again.
+// Run by hand:
 //   build/tests/bench/bench_fast [trials=10000] [threads=2] [seed=1]
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <vector>
 
 #include "study.hpp"
 
@@ -39,5 +45,40 @@ int main(int argc, char** argv) {
                             t.phaseErrorRad, t.dropShortfallDb);
         }
     }
+
+    StudyOptions once;
+    once.trials = trials;
+    once.threads = threads;
+    once.seed = seed;
+    once.method = AlignmentMethod::Fast;
+    once.mode = StudyMode::Hardware;
+    once.fast.retryAfterReadsPerRing = 0;
+    const StudyResult r = runStudy(once);
+    std::vector<long> alignedAfterPass, failedAfterPass;
+    long trigger = 0;
+    for (const StudyTrial& t : r.perTrial) {
+        if (!t.stages.empty())
+            trigger = static_cast<long>(FastOptions{}.retryAfterReadsPerRing) * t.stages.front().codesAtEnd.size();
+        long passEnd = 0;
+        for (const StageSummary& s : t.stages)
+            if (s.stage == "through-pass") passEnd = s.readsAtEnd;
+        (t.success ? alignedAfterPass : failedAfterPass).push_back(t.reads - passEnd);
+    }
+    std::sort(alignedAfterPass.begin(), alignedAfterPass.end());
+    std::sort(failedAfterPass.begin(), failedAfterPass.end());
+    const long triggered =
+        alignedAfterPass.end() - std::upper_bound(alignedAfterPass.begin(), alignedAfterPass.end(), trigger);
+    const long missed = std::upper_bound(failedAfterPass.begin(), failedAfterPass.end(), trigger) -
+                        failedAfterPass.begin();
+    std::printf("fast, hardware mode, one run each (no retry): success %.2f %%\n", 100.0 * r.successRate);
+    if (!alignedAfterPass.empty())
+        std::printf("  reads after the through pass, aligned runs: median %ld, p90 %ld\n",
+                    alignedAfterPass[alignedAfterPass.size() / 2], alignedAfterPass[alignedAfterPass.size() * 9 / 10]);
+    if (!failedAfterPass.empty())
+        std::printf("  reads after the through pass, %zu runs not aligned: min %ld, median %ld\n",
+                    failedAfterPass.size(), failedAfterPass.front(), failedAfterPass[failedAfterPass.size() / 2]);
+    std::printf("  retry trigger (> %ld reads after the pass): %.1f %% of aligned runs, %ld of %zu not aligned missed\n",
+                trigger, 100.0 * triggered / std::max<size_t>(alignedAfterPass.size(), 1), missed,
+                failedAfterPass.size());
     return 0;
 }
