@@ -1067,20 +1067,27 @@ private:
     }
 
     bool recentreEdges() {
-        bool moved = false;
+        const std::vector<double> request = aliasesAcrossEdges(opt_.edgeMarginRad);
+        if (request == codes_) return false;
+        codes_ = request;
+        haveCurrent_ = false;
+        return true;
+    }
+
+    // The settings with every ring within `marginRad` of an end of its range
+    // moved to its alias one period away, where that lands within the range
+    // and as far from its ends.
+    std::vector<double> aliasesAcrossEdges(double marginRad) {
+        std::vector<double> request = codes_;
         for (int ring = 0; ring < rings_; ++ring) {
             const double period = kTwoPi / slopeRad_[ring];
-            const double margin = opt_.edgeMarginRad / slopeRad_[ring];
+            const double margin = marginRad / slopeRad_[ring];
+            const double top = drive(topSetting(ring));
             const double s = drive(codes_[ring]);
-            double alias = s;
-            if (s < margin && s + period <= 1.0 - margin) alias = s + period;
-            if (s > 1.0 - margin && s - period >= margin) alias = s - period;
-            if (alias == s) continue;
-            codes_[ring] = settingForDrive(alias);
-            haveCurrent_ = false;
-            moved = true;
+            if (s <= margin && s + period <= top - margin) request[ring] = settingForDrive(s + period);
+            if (s >= top - margin && s - period >= margin) request[ring] = settingForDrive(s - period);
         }
-        return moved;
+        return request;
     }
 
     double settingForDrive(double s) const {
@@ -1112,21 +1119,8 @@ private:
     // away is in range: try that branch, re-tune the others around it, and keep
     // whichever branch reads the stronger drop.
     void escapeEdges() {
-        std::vector<double> request = codes_;
-        bool pinned = false;
-        for (int ring = 0; ring < rings_; ++ring) {
-            const double period = kTwoPi / slopeRad_[ring];
-            const double top = drive(topSetting(ring));
-            const double s = drive(codes_[ring]);
-            double alias = s;
-            const double margin = opt_.edgeEscapeMarginRad / slopeRad_[ring];
-            if (s <= margin && s + period <= top) alias = s + period;
-            if (s >= top - margin && s - period >= 0) alias = s - period;
-            if (alias == s) continue;
-            request[ring] = settingForDrive(alias);
-            pinned = true;
-        }
-        if (!pinned) return;
+        const std::vector<double> request = aliasesAcrossEdges(opt_.edgeEscapeMarginRad);
+        if (request == codes_) return;
         beginStage("edge-escape");
         codes_ = request;
         haveCurrent_ = false;
