@@ -33,6 +33,20 @@ HardwareStationOptions stationOptions(const Emulator& emulator) {
     return s;
 }
 
+// A station on the running emulator's ports (the TSL-570), its laser at 1550 nm.
+std::unique_ptr<HardwareStation> stationAt1550(const Emulator& emulator) {
+    auto station = HardwareStation::open(emulator.boardPath(), emulator.laserPath(), "santec-tsl570",
+                                         stationOptions(emulator));
+    station->setWavelengthNm(1550.0);
+    return station;
+}
+
+// One through reading's tolerance: averaged noise (16 samples) and one ADC step.
+double thruToleranceV(const Emulator& emulator) {
+    const SimulatedChip truth(emulator.chipSpec());
+    return truth.thruNoiseSigmaV() / 4 + emulator.chipSpec().detector.adcFullScaleV / 4095;
+}
+
 }  // namespace
 
 TEST(Emulator, BoardIdentifiesAsTheChipsHardware) {
@@ -53,9 +67,7 @@ TEST(Emulator, BoardIdentifiesAsTheChipsHardware) {
 TEST(Emulator, ReadingsFollowTheChipsPhysics) {
     Emulator emulator(demoOptions());
     emulator.start();
-    auto station = HardwareStation::open(emulator.boardPath(), emulator.laserPath(), "santec-tsl570",
-                                         stationOptions(emulator));
-    station->setWavelengthNm(1550.0);
+    auto station = stationAt1550(emulator);
     SimulatedChip truth(emulator.chipSpec());
     // at several heater settings the board's reading matches the chip's ideal reading within noise + 1 LSB
     const double lsb = emulator.chipSpec().detector.adcFullScaleV / 4095;
@@ -80,9 +92,7 @@ TEST(Emulator, ReadingsFollowTheChipsPhysics) {
 TEST(Emulator, OnBoardSweepIsOneRoundTripAndMatchesStepwiseReads) {
     Emulator emulator(demoOptions());
     emulator.start();
-    auto station = HardwareStation::open(emulator.boardPath(), emulator.laserPath(), "santec-tsl570",
-                                         stationOptions(emulator));
-    station->setWavelengthNm(1550.0);
+    auto station = stationAt1550(emulator);
     const long before = station->board().roundTrips();
     const long readsBefore = station->readCount();
     const auto sweep = station->sweepRing(0, 0, 255);
@@ -92,7 +102,7 @@ TEST(Emulator, OnBoardSweepIsOneRoundTripAndMatchesStepwiseReads) {
     EXPECT_EQ(station->codes()[0], 255);
     EXPECT_EQ(emulator.heaterCodes()[0], 255);
     SimulatedChip truth(emulator.chipSpec());
-    const double thruSigma = truth.thruNoiseSigmaV() / 4 + emulator.chipSpec().detector.adcFullScaleV / 4095;
+    const double thruSigma = thruToleranceV(emulator);
     for (int code : {0, 64, 128, 200, 255}) {
         const Reading ideal = truth.idealReading(1550.0, {double(code), 0, 0, 0, 0});
         EXPECT_NEAR(sweep[code].thru, ideal.thru, 6 * thruSigma) << "code " << code;
@@ -102,9 +112,7 @@ TEST(Emulator, OnBoardSweepIsOneRoundTripAndMatchesStepwiseReads) {
 TEST(Emulator, SweepWithAStepIsOneRoundTripAndRecordsTheCodesSwept) {
     Emulator emulator(demoOptions());
     emulator.start();
-    auto station = HardwareStation::open(emulator.boardPath(), emulator.laserPath(), "santec-tsl570",
-                                         stationOptions(emulator));
-    station->setWavelengthNm(1550.0);
+    auto station = stationAt1550(emulator);
     std::vector<double> recordedCodes;
     station->setReadObserver([&](const std::string&, const std::vector<double>& codes, const Reading&) {
         recordedCodes.push_back(codes[2]);
@@ -117,7 +125,7 @@ TEST(Emulator, SweepWithAStepIsOneRoundTripAndRecordsTheCodesSwept) {
     EXPECT_EQ(recordedCodes, (std::vector<double>{250, 225, 200, 175, 150, 125, 100, 75, 50, 25, 0}));
     EXPECT_EQ(emulator.heaterCodes(), (std::vector<int>{10, 20, 0, 40, 50}));
     SimulatedChip truth(emulator.chipSpec());
-    const double thruSigma = truth.thruNoiseSigmaV() / 4 + emulator.chipSpec().detector.adcFullScaleV / 4095;
+    const double thruSigma = thruToleranceV(emulator);
     for (size_t k = 0; k < sweep.size(); ++k) {
         const Reading ideal = truth.idealReading(1550.0, {10, 20, recordedCodes[k], 40, 50});
         EXPECT_NEAR(sweep[k].thru, ideal.thru, 6 * thruSigma) << "code " << recordedCodes[k];
