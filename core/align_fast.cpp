@@ -730,10 +730,8 @@ private:
         const Samples& coarse = d.coarse;
         const int m = static_cast<int>(coarse.code.size());
         if (m < 3) return d;
-        std::vector<double> thru = thruOf(coarse);
-        std::vector<double> sorted = thru;
-        std::nth_element(sorted.begin(), sorted.begin() + m / 2, sorted.end());
-        const double background = sorted[m / 2];
+        const std::vector<double> thru = thruOf(coarse);
+        const double background = upperMedian(thru);
         const int deepest = static_cast<int>(std::min_element(thru.begin(), thru.end()) - thru.begin());
         const double depth = background - thru[deepest];
         if (!(depth > 0)) return d;
@@ -745,17 +743,14 @@ private:
             if (background - thru[k] >= opt_.throughSplitDepthFraction * depth) deepMinima.push_back(k);
         }
         // The drop near each minimum (the coarse step can straddle its peak).
-        std::vector<double> drop;
-        for (const Reading& r : coarse.reading) drop.push_back(r.drop);
+        const std::vector<double> drop = dropOf(coarse);
         auto dropNear = [&](int k) {
             double v = drop[k];
             if (k > 0) v = std::max(v, drop[k - 1]);
             if (k < m - 1) v = std::max(v, drop[k + 1]);
             return v;
         };
-        std::vector<double> sortedDrop = drop;
-        std::nth_element(sortedDrop.begin(), sortedDrop.begin() + m / 2, sortedDrop.end());
-        const double dropBackground = std::max(sortedDrop[m / 2], 0.0);
+        const double dropBackground = std::max(upperMedian(drop), 0.0);
         // Which minimum is the ring's resonance: the deepest, unless the drop,
         // once it stands out of its background, clearly peaks at another (with
         // the earlier rings tuned, ring i at resonance and ring i a half period
@@ -1201,6 +1196,16 @@ private:
         for (const Reading& r : samples.reading) thru.push_back(r.thru);
         return thru;
     }
+    static std::vector<double> dropOf(const Samples& samples) {
+        std::vector<double> drop;
+        for (const Reading& r : samples.reading) drop.push_back(r.drop);
+        return drop;
+    }
+    // The middle value (the upper of the two middle ones for an even count).
+    static double upperMedian(std::vector<double> values) {
+        std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+        return values[values.size() / 2];
+    }
 
     // A ring whose through fit failed borrows the other rings' slope (the
     // heaters are nominally alike), else the middle of the search range.
@@ -1209,8 +1214,7 @@ private:
         for (double s : slopeRad_)
             if (s > 0) known.push_back(s);
         if (known.empty()) return 0.5 * (opt_.minFullScalePhaseRad + opt_.maxFullScalePhaseRad);
-        std::nth_element(known.begin(), known.begin() + known.size() / 2, known.end());
-        return known[known.size() / 2];
+        return upperMedian(known);
     }
 
 public:
