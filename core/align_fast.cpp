@@ -790,8 +790,8 @@ private:
         // features are legitimate second dips (FastOptions::throughSplitDepthFraction)
         if (dips.split && ring == 0 && rings_ > 1) {
             const double before = codes_[1];
-            const double s = drive(before), d = opt_.throughSplitDetuneDrive;
-            setRingAndApply(1, settingForDrive(s + d <= 1.0 ? s + d : std::max(0.0, s - d)));
+            const double s = drive(before), d = opt_.throughSplitDetuneDrive, top1 = drive(topSetting(1));
+            setRingAndApply(1, settingForDrive(s + d <= top1 ? s + d : std::max(0.0, s - d)));
             CoarseDips detuned = coarseDips(ring, top, coarseStep);
             if (!detuned.split)
                 dips = std::move(detuned);
