@@ -5,7 +5,6 @@
 // floating-point outputs are rounded to integer DAC codes and saturated to the
 // range, as the paper did; in ideal mode they stay continuous.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -13,6 +12,7 @@
 
 #include "alignment.hpp"
 #include "error.hpp"
+#include "run_scaffold.hpp"
 
 namespace ringalign {
 
@@ -24,30 +24,20 @@ constexpr double kEvaluationsPerIteration = 346.0 / 216.0;
 
 class PaperRun {
 public:
-    PaperRun(Objective& objective, const PaperOptions& options)
-        : obj_(objective), options_(options), start_(std::chrono::steady_clock::now()),
-          readsAtStart_(objective.readCount()) {}
+    PaperRun(Objective& objective, const PaperOptions& options, AlignmentResult& result, RunScaffold& scaffold)
+        : obj_(objective), options_(options), result_(result), scaffold_(scaffold) {}
 
-    AlignmentResult run(const std::vector<double>& startCodes) {
+    // Fills the result's codes and final reading; an abort is the scaffold's.
+    void run(const std::vector<double>& startCodes) {
         const int n = obj_.ringCount();
-        if (!startCodes.empty() && static_cast<int>(startCodes.size()) != n)
-            throw InputError("start settings: " + std::to_string(startCodes.size()) + " given for " +
-                             std::to_string(n) + " rings");
         obj_.setCodes(startCodes.empty() ? std::vector<double>(n, 0.0) : startCodes);
         best_.codes = obj_.codes();
-        try {
-            coordinateDescent();
-            nelderMead();
-        } catch (const AlignmentAborted&) {
-            result_.aborted = true;
-        }
-        // best settings found, applied (on abort too)
+        coordinateDescent();
+        nelderMead();
+        // The simplex's best point is the result (it may be below a noisy sweep maximum).
         obj_.setCodes(best_.codes);
         result_.codes = obj_.codes();
         result_.finalReading = best_.reading;
-        result_.reads = obj_.readCount() - readsAtStart_;
-        result_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-        return std::move(result_);
     }
 
 private:
@@ -58,24 +48,12 @@ private:
 
     Objective& obj_;
     PaperOptions options_;
-    std::chrono::steady_clock::time_point start_;
-    long readsAtStart_;
-    AlignmentResult result_;
+    AlignmentResult& result_;
+    RunScaffold& scaffold_;
     Point best_;
 
-    void consider(const std::vector<double>& codes, const Reading& r) {
-        if (r.drop > best_.reading.drop) {
-            best_.codes = codes;
-            best_.reading = r;
-        }
-    }
-
-    void endStage(const Point& at) {
-        result_.stages.push_back({obj_.stage(), obj_.readCount() - readsAtStart_, at.codes, at.reading});
-    }
-
     void coordinateDescent() {
-        obj_.beginStage("coordinate-descent");
+        scaffold_.beginStage("coordinate-descent");
         const int n = obj_.ringCount();
         const int last = static_cast<int>(std::floor(obj_.codeMax()));
         std::vector<double> codes = obj_.codes();
@@ -89,14 +67,14 @@ private:
                 obj_.setCodes(codes);
                 codes = obj_.codes();
                 here = {codes, *top};
-                consider(codes, *top);
             }
-        if (options_.coordinateDescentCycles > 0) endStage(here);
+        if (scaffold_.haveBest()) best_ = {scaffold_.bestCodes(), scaffold_.bestReading()};
+        if (options_.coordinateDescentCycles > 0) scaffold_.endStage(here.codes, here.reading);
     }
 
     void nelderMead() {
         if (options_.nelderMeadIterations <= 0) return;
-        obj_.beginStage("nelder-mead");
+        scaffold_.beginStage("nelder-mead");
         const int n = obj_.ringCount();
         const double range = obj_.codeMax();
         const bool integer = obj_.integerCodes();
@@ -132,7 +110,6 @@ private:
                 const Reading r = c->run->obj_.read();
                 const std::vector<double> applied = c->run->obj_.codes();
                 if (r.drop > c->stageBest->reading.drop) *c->stageBest = {applied, r};
-                c->run->consider(applied, r);
                 return r.drop;
             } catch (...) {
                 // NLopt would swallow the exception's type: keep it, stop, rethrow below.
@@ -149,9 +126,8 @@ private:
             // nlopt::roundoff_limited and NLopt failures: keep the best point seen
         }
         if (ctx.error) std::rethrow_exception(ctx.error);
-        // The simplex's best point is the result (it may be below a noisy sweep maximum).
         best_ = stageBest;
-        endStage(stageBest);
+        scaffold_.endStage(stageBest.codes, stageBest.reading);
     }
 };
 
@@ -162,7 +138,14 @@ AlignmentResult alignPaper(Objective& objective, const PaperOptions& options, co
         throw InputError("paper method: cycles and iterations must be zero or positive");
     if (!(options.nelderMeadInitialStepFraction > 0 && options.nelderMeadInitialStepFraction <= 1))
         throw InputError("paper method: the Nelder-Mead initial step must be a fraction of the range in (0, 1]");
-    return PaperRun(objective, options).run(startCodes);
+    if (!startCodes.empty() && static_cast<int>(startCodes.size()) != objective.ringCount())
+        throw InputError("start settings: " + std::to_string(startCodes.size()) + " given for " +
+                         std::to_string(objective.ringCount()) + " rings");
+    AlignmentResult result;
+    RunScaffold scaffold(objective, result);
+    PaperRun run(objective, options, result, scaffold);
+    scaffold.run([&] { run.run(startCodes); });
+    return result;
 }
 
 }  // namespace ringalign

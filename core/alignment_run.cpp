@@ -19,14 +19,14 @@ json alignmentParametersJson(const AlignmentOptions& options) {
                       {"nelder_mead_iterations", options.paper.nelderMeadIterations},
                       {"nelder_mead_initial_step_fraction", options.paper.nelderMeadInitialStepFraction}};
     else  // the settings a user would change; the rest are FastOptions' documented defaults
-        p["fast"] = {{"home_drive_fraction", options.fast.homeDriveFraction},
-                     {"through_coarse_step_codes", options.fast.throughCoarseStepCodes},
-                     {"through_fine_step_codes", options.fast.throughFineStepCodes},
-                     {"max_cycles", options.fast.maxCycles},
-                     {"max_joint_steps", options.fast.maxJointSteps},
-                     {"max_polish_passes", options.fast.maxPolishPasses},
-                     {"retry_after_reads_per_ring", options.fast.retryAfterReadsPerRing},
-                     {"retry_home_drive_fractions", options.fast.retryHomeDriveFractions}};
+        p["fast"] = {{"home_drive_fraction", options.fast.through.homeDriveFraction},
+                     {"through_coarse_step_codes", options.fast.through.coarseStepCodes},
+                     {"through_fine_step_codes", options.fast.through.fineStepCodes},
+                     {"max_cycles", options.fast.cycles.maxCycles},
+                     {"max_joint_steps", options.fast.joint.maxSteps},
+                     {"max_polish_passes", options.fast.polish.maxPasses},
+                     {"retry_after_reads_per_ring", options.fast.retry.afterReadsPerRing},
+                     {"retry_home_drive_fractions", options.fast.retry.homeDriveFractions}};
     return p;
 }
 

@@ -2,7 +2,7 @@
 // N trials in ideal mode (uniform starts in [-pi, pi]^5 on paper5, success
 // ||phi|| <= 0.02 rad) and hardware mode (one random chip per trial, success
 // within 0.2 dB of the aligned filter's drop). Then what the hardware retry
-// (FastOptions::retryAfterReadsPerRing) rests on: with retries off, the reads
+// (FastOptions::Retry::afterReadsPerRing) rests on: with retries off, the reads
 // the stages after the through pass needed, on the runs that aligned and on
 // those that did not, and how many runs the trigger would send round again.
 // Run by hand:
@@ -52,13 +52,13 @@ int main(int argc, char** argv) {
     once.seed = seed;
     once.method = AlignmentMethod::Fast;
     once.mode = StudyMode::Hardware;
-    once.fast.retryAfterReadsPerRing = 0;
+    once.fast.retry.afterReadsPerRing = 0;
     const StudyResult r = runStudy(once);
     std::vector<long> alignedAfterPass, failedAfterPass;
     long trigger = 0;
     for (const StudyTrial& t : r.perTrial) {
         if (!t.stages.empty())
-            trigger = static_cast<long>(FastOptions{}.retryAfterReadsPerRing) * t.stages.front().codesAtEnd.size();
+            trigger = static_cast<long>(FastOptions{}.retry.afterReadsPerRing) * t.stages.front().codesAtEnd.size();
         long passEnd = 0;
         for (const StageSummary& s : t.stages)
             if (s.stage == "through-pass") passEnd = s.readsAtEnd;

@@ -194,7 +194,7 @@ TEST(FastHardware, AlignsMostRandomChipsWithinTheirReadBudget) {
         const StudyTrial t = runStudyTrial(options, trial);
         if (t.success) ++aligned;
         reads.push_back(t.reads);
-        // one run, or up to three when they take hard paths (FastOptions::retryAfterReadsPerRing)
+        // one run, or up to three when they take hard paths (FastOptions::Retry::afterReadsPerRing)
         EXPECT_LE(t.reads, 2500) << "trial " << trial;
     }
     EXPECT_EQ(aligned, trials);
@@ -210,7 +210,7 @@ TEST(FastHardware, HardPathRunsAgainFromTheSecondHomeAndKeepsTheBetter) {
     const std::uint64_t seed = trialSeed(2, 3610);
     const ChipSpec spec = randomChip(seed, loadDesign("paper5"));
     FastOptions once;
-    once.retryAfterReadsPerRing = 0;
+    once.retry.afterReadsPerRing = 0;
     ChipStation first(spec, 1550.0, seed ^ 0x5EEDULL);
     const AlignmentResult trapped = alignFast(first, once);
     EXPECT_GT(first.simulatedChip()->dropShortfallDb(1550.0, trapped.codes), 0.2) << "no longer a hard case: pick another";
@@ -265,9 +265,9 @@ TEST(FastHardware, AbortStopsBetweenReadsWithTheBestSettings) {
 TEST(FastHardware, SessionParametersRecordTheFastSettings) {
     AlignmentOptions o;
     o.method = AlignmentMethod::Fast;
-    o.fast.retryAfterReadsPerRing = 0;
-    o.fast.retryHomeDriveFractions = {0.3};
-    o.fast.homeDriveFraction = 0.5;
+    o.fast.retry.afterReadsPerRing = 0;
+    o.fast.retry.homeDriveFractions = {0.3};
+    o.fast.through.homeDriveFraction = 0.5;
     const auto p = alignmentParametersJson(o);
     EXPECT_EQ(p["method"], "fast");
     EXPECT_FALSE(p.contains("paper"));

@@ -1,0 +1,197 @@
+#pragma once
+// The state of one `fast` run and its stages (docs/fast-method.md). Each
+// stage is a member defined in its own file, so a reader finds it alone and a
+// test can run it alone on any Objective:
+//   through pass   core/fast_through_pass.cpp   throughPass()
+//   drop cycles    core/fast_drop_cycles.cpp    dropCycles()
+//   joint step     core/fast_joint_step.cpp     jointStage()
+//   grid polish    core/fast_polish.cpp         polish()
+//   edges          core/fast_edges.cpp          recentreEdges(), escapeEdges()
+//   retry          core/align_fast.cpp          run()
+// Shared moves (reading, sampling a ring, choosing a setting): core/fast_run.cpp.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "alignment.hpp"
+#include "run_scaffold.hpp"
+
+namespace ringalign::fast_detail {
+
+constexpr double kTwoPi = 2.0 * M_PI;
+
+class FastRun {
+public:
+    FastRun(Objective& objective, const FastOptions& options, AlignmentResult& result, RunScaffold& scaffold);
+
+    // The whole method with its retries; fills the result's codes and final reading.
+    void run(const std::vector<double>& startCodes);
+
+    // Stages, each callable alone from the settings now applied.
+    void throughPass();
+    // Up to `cycles` cycles of dropStep over the rings (the first wide if asked),
+    // stopping early once no ring moves by more than the convergence limit.
+    void dropCycles(int cycles, bool firstWide);
+    // Returns false when the quadratic model is unusable (no maximum, degenerate).
+    bool jointStage();
+    void polish() { polishFrom(attemptBestCodes_, attemptBestReading_); }
+    bool recentreEdges();
+    void escapeEdges();
+
+    // What the stages share, for tests and for each other.
+    const std::vector<double>& codes() const { return codes_; }
+    const std::vector<double>& slopesRad() const { return slopeRad_; }
+    bool powerLaw() const { return power_; }
+    // Applies settings; the next currentReading() reads them.
+    void applyCodes(const std::vector<double>& codes);
+    // The reading at codes_, taken once per setting (measured: not a fit's prediction).
+    const Reading& currentReading(bool measured = false);
+
+private:
+    struct Samples {
+        std::vector<double> code, drive;
+        std::vector<Reading> reading;
+        void add(double c, double s, const Reading& r) {
+            code.push_back(c);
+            drive.push_back(s);
+            reading.push_back(r);
+        }
+        bool has(double c) const { return std::find(code.begin(), code.end(), c) != code.end(); }
+    };
+    // The coarse sweep of one ring over its whole range and the dips it shows.
+    struct CoarseDips {
+        Samples coarse;
+        std::vector<double> dipDrive;  // the ring's resonance and its aliases, in drive
+        int reference = -1;            // the coarse sample taken as the resonance
+        bool split = false;            // a dip of some depth that is no alias (ThroughPass::splitDepthFraction)
+    };
+
+    void attempt(const std::vector<double>& startCodes, double homeDriveFraction);
+    void finish();
+
+    double drive(double code) const {
+        const double x = code / codeMax_;
+        return power_ ? x * x : x;
+    }
+    double codeForDrive(double s) const {
+        s = std::clamp(s, 0.0, 1.0);
+        return codeMax_ * (power_ ? std::sqrt(s) : s);
+    }
+    double settingForDrive(double s) const {
+        const double c = codeForDrive(s);
+        return integer_ ? std::round(c) : c;
+    }
+    void beginStage(const std::string& name);
+    void endStage();
+
+    // Applies settings and reads; returns the applied settings' reading.
+    Reading readAt(const std::vector<double>& codes, std::vector<double>* applied = nullptr);
+    // The highest setting ring `ring` can take (the station's limit), found without a reading.
+    double topSetting(int ring);
+    // An on-board sweep of ring `ring` (others held) over first..last by step;
+    // returns the settings swept with their readings. Leaves the ring there.
+    Samples sweepLine(int ring, int first, int last, int step);
+    // The drive of ring `ring` whose phase is `offsetRad` from the current one,
+    // moved by whole periods into the range where possible.
+    double driveAtOffset(int ring, double offsetRad) const;
+    // Reads ring `ring` at each requested setting (others held), skipping repeats.
+    void sampleRing(int ring, const std::vector<double>& settings, Samples& samples);
+    // The setting whose predicted value is highest (core/fast_run.cpp).
+    template <typename Predict>
+    double chooseSetting(int ring, double bestPhaseRad, double nearSetting, Predict predict) const;
+    // Moves ring `ring` to its setting and marks whether a reading there exists.
+    double moveRing(int ring, double setting, const Samples& samples);
+    // Applies settings whose reading is already known (taken earlier, not a prediction).
+    void applyWithReading(const std::vector<double>& codes, const Reading& reading);
+    void setRingAndApply(int ring, double setting);
+    // The settings for a probe displaced by `offset` (phase) from `centre`: at
+    // least one code on the integer grid, mirrored when beyond the range.
+    std::vector<double> probeSettings(const std::vector<double>& centre, const std::vector<double>& offset) const;
+    // A ring whose slope is unknown borrows the others' (the heaters are nominally alike).
+    double fallbackSlope() const;
+
+    // through pass
+    void throughStep(int ring);
+    void throughDipStep(int ring);
+    CoarseDips coarseDips(int ring, int top, int coarseStep);
+    // drop cycles: one ring; returns how far it moved (codes or phase)
+    double dropStep(int ring, bool wide);
+    // edges
+    std::vector<double> aliasesAcrossEdges(double marginRad);
+    // polish
+    void polishFrom(std::vector<double> best, Reading bestReading);
+    std::vector<double> commonStep(const std::vector<double>& codes, double sign) const;
+
+    template <typename Score>
+    static double bestSampled(const Samples& samples, Score score) {
+        size_t best = 0;
+        for (size_t k = 1; k < samples.code.size(); ++k)
+            if (score(samples.reading[k]) > score(samples.reading[best])) best = k;
+        return samples.code[best];
+    }
+    static std::vector<double> thruOf(const Samples& samples);
+    static std::vector<double> dropOf(const Samples& samples);
+
+    Objective& obj_;
+    const FastOptions& opt_;
+    AlignmentResult& result_;
+    RunScaffold& scaffold_;
+    int rings_;
+    double codeMax_;
+    bool integer_;
+    bool power_ = false;
+    std::vector<double> slopeRad_;  // phase per unit drive, per ring
+    double homeSetting_ = 0;        // the through pass prefers settings near this
+    std::vector<double> codes_;     // applied settings
+    Reading current_;
+    bool haveCurrent_ = false;
+    bool currentPredicted_ = false;  // current_ is a fit's prediction, not a reading
+    bool branchLocked_ = false;      // settings stay in the period they are in
+    std::vector<double> attemptBestCodes_;  // since the current attempt's start
+    Reading attemptBestReading_;
+    long readsAfterPass_ = 0;
+    std::string stagePrefix_;
+};
+
+// The middle value (the upper of the two middle ones for an even count).
+double upperMedian(std::vector<double> values);
+// The vertex of the parabola through three points, within their span (x1 if not convex).
+double parabolaVertex(double x0, double x1, double x2, double y0, double y1, double y2);
+
+// The setting whose predicted value is highest: the fitted optimum's phase
+// in every period that the range holds (rounded both ways on integer
+// codes) and the two range ends; ties go to the setting nearest the current.
+template <typename Predict>
+double FastRun::chooseSetting(int ring, double bestPhaseRad, double nearSetting, Predict predict) const {
+    const double slope = slopeRad_[ring];
+    const double period = kTwoPi / slope;
+    std::vector<double> candidates = {0.0, codeMax_};
+    double s = bestPhaseRad / slope;
+    s -= std::floor(s / period) * period;  // smallest non-negative drive at that phase
+    for (; s <= 1.0; s += period) {
+        const double c = codeForDrive(s);
+        if (integer_) {
+            candidates.push_back(std::floor(c));
+            candidates.push_back(std::min(codeMax_, std::ceil(c)));
+        } else {
+            candidates.push_back(c);
+        }
+    }
+    double best = nearSetting, bestValue = -std::numeric_limits<double>::infinity();
+    for (double c : candidates) {
+        // a branch being tried stays within half a period of where it is
+        if (branchLocked_ && std::fabs(drive(c) - drive(nearSetting)) > 0.5 * period) continue;
+        const double v = predict(slope * drive(c));
+        const double tolerance = 1e-9 * std::fabs(v);
+        if (v > bestValue + tolerance ||
+            (v >= bestValue - tolerance && std::fabs(c - nearSetting) < std::fabs(best - nearSetting))) {
+            best = c;
+            bestValue = std::max(v, bestValue);
+        }
+    }
+    return best;
+}
+
+}  // namespace ringalign::fast_detail
