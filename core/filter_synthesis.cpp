@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Dense>
 #include <nlopt.hpp>
 
 #include "error.hpp"
@@ -166,6 +167,26 @@ std::vector<double> prototypeCouplings(const DesignSpec& spec) {
     return kappa;
 }
 
+std::vector<double> alignedDropCurvatures(const FilterDesign& design) {
+    const FilterResponse response(design);
+    const int n = design.ringCount();
+    constexpr double h = 1e-3;  // rad: well inside any passband, far above roundoff
+    std::vector<double> p(n, 0.0);
+    auto dropDb = [&](int a, double da, int b, double db) {
+        p.assign(n, 0.0);
+        p[a] += da;
+        p[b] += db;
+        return powerToDb(response.dropPower(p));
+    };
+    Eigen::MatrixXd hessian(n, n);
+    for (int a = 0; a < n; ++a)
+        for (int b = a; b < n; ++b)
+            hessian(a, b) = hessian(b, a) =
+                (dropDb(a, h, b, h) - dropDb(a, h, b, -h) - dropDb(a, -h, b, h) + dropDb(a, -h, b, -h)) / (4 * h * h);
+    const Eigen::VectorXd eigen = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(hessian).eigenvalues();
+    return std::vector<double>(eigen.data(), eigen.data() + n);
+}
+
 PassbandMetrics designFigures(const FilterDesign& design) {
     const double fsr = design.fsrEstimateNm();
     const Spectrum s = computeSpectrum(FilterResponse(design), design.lambda0Nm - 0.5 * cliSpanFsr * fsr,
@@ -261,6 +282,16 @@ private:
         return out;
     }
 
+    // Over-coupling that offsets the loss's rounding leaves a dip too shallow
+    // for the figures to see but a saddle for alignment: curvatures must stay
+    // below 0, measured against the steepest one (scale-free).
+    double dipPenalty() const {
+        if (spec_.response == ResponseShape::Chebyshev && spec_.rings % 2 == 0) return 0.0;  // dips by nature
+        const std::vector<double> c = alignedDropCurvatures(design_);
+        const double relative = c.back() / std::max(std::fabs(c.front()), 1e-12);
+        return relative > -1e-3 ? std::pow((relative + 1e-3) / 0.02, 2) : 0.0;
+    }
+
     double cost(const std::vector<double>& x) {
         design_.kappa = kappaOf(x);
         const Spectrum s = computeSpectrum(FilterResponse(design_), startNm_, stopNm_, points_);
@@ -279,7 +310,7 @@ private:
             }
             shape /= points_;
         }
-        return bwError * bwError + rippleError * rippleError + shapeWeight_ * shape;
+        return bwError * bwError + rippleError * rippleError + shapeWeight_ * shape + dipPenalty();
     }
 };
 

@@ -79,8 +79,16 @@ double specRingLengthUm(const DesignSpec& spec);
 // lambda0, 20001 points, the passband nearest lambda0).
 PassbandMetrics designFigures(const FilterDesign& design);
 
+// Curvatures (eigenvalues of the Hessian of the drop in dB over the ring
+// phases, dB/rad^2, ascending) with every ring on resonance. All negative:
+// alignment's goal is a strict local maximum of the drop. An even-order
+// Chebyshev design has a dip there by nature (a positive curvature).
+std::vector<double> alignedDropCurvatures(const FilterDesign& design);
+
 // Synthesizes and refines. Throws InputError for a malformed spec; a well-formed
-// spec that cannot be met returns met == false with a reason.
+// spec that cannot be met returns met == false with a reason. Butterworth and
+// odd-order Chebyshev designs also keep all rings on resonance a local maximum
+// of the drop (no curvature above 0), which the figures alone do not ensure.
 SynthesisResult synthesizeDesign(const DesignSpec& spec, const SynthesisTolerances& tolerances = {});
 
 }  // namespace ringalign

@@ -57,7 +57,9 @@ RandomDesign randomDesign(std::uint64_t seed, const RandomDesignRanges& ranges) 
         if (!r.met || !(r.achieved.insertionLossDb >= ranges.minInsertionLossDb)) continue;
         d.design = r.design;
         d.achieved = r.achieved;
-        d.flat = d.spec.response == ResponseShape::Butterworth || d.spec.rippleDb <= ranges.flatRippleDb;
+        // flat: no ripple to speak of and all rings on resonance a strict maximum
+        const bool ripple = d.spec.response == ResponseShape::Chebyshev && d.spec.rippleDb > ranges.flatRippleDb;
+        d.flat = !ripple && alignedDropCurvatures(d.design).back() < 0;
         d.draws = draw;
         return d;
     }

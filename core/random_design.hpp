@@ -20,7 +20,9 @@ struct RandomDesignRanges {
     // A design that loses more than this at its peak is not one anybody
     // builds: drawn again.
     double minInsertionLossDb = -10.0;
-    // Chebyshev designs with at most this ripple count as flat, as Butterworth ones.
+    // Flat: Butterworth, or Chebyshev with at most this ripple, and in both all
+    // rings on resonance a strict local maximum of the drop (even-order
+    // Chebyshev designs dip there, so they are rippled whatever their ripple).
     double flatRippleDb = 0.05;
 
     void validate() const;  // throws InputError naming the field
@@ -30,7 +32,7 @@ struct RandomDesign {
     DesignSpec spec;            // what was asked
     FilterDesign design;        // synthesized, named "random-<seed>"
     PassbandMetrics achieved;   // its spectrum's figures
-    bool flat = true;           // Butterworth, or ripple <= flatRippleDb
+    bool flat = true;           // see RandomDesignRanges::flatRippleDb
     int draws = 1;              // specifications drawn until one was met
 };
 

@@ -5,12 +5,14 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <map>
 #include <mutex>
 #include <random>
 #include <thread>
 
 #include "chip_station.hpp"
 #include "error.hpp"
+#include "filter_synthesis.hpp"
 #include "ideal_objective.hpp"
 
 namespace ringalign {
@@ -35,6 +37,11 @@ std::uint64_t trialSeed(std::uint64_t studySeed, int trial) {
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
     return z ^ (z >> 31);
+}
+
+std::uint64_t trialDesignSeed(std::uint64_t studySeed, int trial) {
+    // another SplitMix64 stream than the trial's own, which seeds starts and chips
+    return trialSeed(studySeed ^ 0xD35167A5EEDULL, trial);
 }
 
 namespace {
@@ -79,6 +86,44 @@ StudyTrial hardwareTrial(const StudyOptions& o, const FilterDesign& design, int 
 void checkOptions(const StudyOptions& o) {
     if (o.trials < 1) throw InputError("study: --trials must be at least 1");
     if (o.threads < 1) throw InputError("study: --threads must be at least 1");
+    if (o.randomDesigns) o.designRanges.validate();
+}
+
+// The one design of a design-file study, with what every trial records of it.
+struct GivenDesign {
+    FilterDesign design;
+    bool flat = true;
+};
+
+GivenDesign givenDesign(const StudyOptions& o) {
+    GivenDesign g{loadDesign(o.design)};
+    const double ripple = designFigures(g.design).rippleDb;
+    g.flat = !(ripple > RandomDesignRanges{}.flatRippleDb);  // NaN (no 1 dB band in the sweep): flat
+    return g;
+}
+
+StudyTrial trialOn(const StudyOptions& o, const FilterDesign& design, const FilterResponse* response, int trial) {
+    if (o.mode == StudyMode::Ideal)
+        return response ? idealTrial(o, *response, trial) : idealTrial(o, FilterResponse(design), trial);
+    return hardwareTrial(o, design, trial);
+}
+
+// Trial i of a random-design study: its own design, then the trial as usual.
+StudyTrial randomDesignTrial(const StudyOptions& o, int trial) {
+    const RandomDesign d = randomDesign(trialDesignSeed(o.seed, trial), o.designRanges);
+    StudyTrial t = trialOn(o, d.design, nullptr, trial);
+    t.rings = d.design.ringCount();
+    t.response = responseShapeName(d.spec.response);
+    t.flat = d.flat;
+    return t;
+}
+
+StudyTrial givenDesignTrial(const StudyOptions& o, const GivenDesign& g, const FilterResponse& response, int trial) {
+    StudyTrial t = trialOn(o, g.design, &response, trial);
+    t.rings = g.design.ringCount();
+    t.response = "design";
+    t.flat = g.flat;
+    return t;
 }
 
 // Nearest-rank percentile of sorted values.
@@ -92,20 +137,42 @@ double percentile(const std::vector<T>& sorted, double fraction) {
 
 StudyTrial runStudyTrial(const StudyOptions& o, int trial) {
     checkOptions(o);
-    const FilterDesign design = loadDesign(o.design);
-    if (o.mode == StudyMode::Ideal) return idealTrial(o, FilterResponse(design), trial);
-    return hardwareTrial(o, design, trial);
+    if (o.randomDesigns) return randomDesignTrial(o, trial);
+    const GivenDesign g = givenDesign(o);
+    return givenDesignTrial(o, g, FilterResponse(g.design), trial);
 }
 
-StudyResult runStudy(const StudyOptions& o) {
-    checkOptions(o);
-    const auto start = std::chrono::steady_clock::now();
-    const FilterDesign design = loadDesign(o.design);
-    const FilterResponse response(design);
-    StudyResult result;
-    result.trials = o.trials;
-    result.perTrial.resize(o.trials);
+StudyFigures studyFigures(const std::vector<const StudyTrial*>& trials) {
+    StudyFigures f;
+    f.trials = static_cast<int>(trials.size());
+    if (trials.empty()) return f;
+    std::vector<long> reads;
+    std::vector<double> errors, perRing;
+    int successes = 0;
+    for (const StudyTrial* t : trials) {
+        reads.push_back(t->reads);
+        errors.push_back(t->phaseErrorRad);
+        perRing.push_back(static_cast<double>(t->reads) / std::max(t->rings, 1));
+        successes += t->success;
+    }
+    std::sort(reads.begin(), reads.end());
+    std::sort(errors.begin(), errors.end());
+    std::sort(perRing.begin(), perRing.end());
+    f.successRate = static_cast<double>(successes) / f.trials;
+    f.readsMedian = percentile(reads, 0.5);
+    f.readsP95 = percentile(reads, 0.95);
+    f.readsMax = reads.back();
+    f.phaseErrorMedian = percentile(errors, 0.5);
+    f.phaseErrorMax = errors.back();
+    f.readsMedianPerRing = percentile(perRing, 0.5);
+    return f;
+}
 
+namespace {
+
+// Runs trial(i) for every i on the study's threads; the first exception stops them all.
+template <class Trial>
+void runTrials(const StudyOptions& o, std::vector<StudyTrial>& out, const Trial& trial) {
     std::atomic<int> next{0};
     std::exception_ptr failure;
     std::mutex failureMutex;
@@ -114,8 +181,7 @@ StudyResult runStudy(const StudyOptions& o) {
             const int i = next.fetch_add(1);
             if (i >= o.trials) return;
             try {
-                result.perTrial[i] =
-                    o.mode == StudyMode::Ideal ? idealTrial(o, response, i) : hardwareTrial(o, design, i);
+                out[i] = trial(i);
             } catch (...) {
                 std::lock_guard<std::mutex> lock(failureMutex);
                 if (!failure) failure = std::current_exception();
@@ -130,26 +196,87 @@ StudyResult runStudy(const StudyOptions& o) {
     worker();
     for (std::thread& t : pool) t.join();
     if (failure) std::rethrow_exception(failure);
+}
 
-    std::vector<long> reads;
-    std::vector<double> errors;
-    int successes = 0;
+void groupFigures(StudyResult& result) {
+    std::map<int, std::vector<const StudyTrial*>> byRings;
+    std::vector<const StudyTrial*> flat, rippled;
     for (const StudyTrial& t : result.perTrial) {
-        reads.push_back(t.reads);
-        errors.push_back(t.phaseErrorRad);
-        successes += t.success;
+        byRings[t.rings].push_back(&t);
+        (t.flat ? flat : rippled).push_back(&t);
     }
-    std::sort(reads.begin(), reads.end());
-    std::sort(errors.begin(), errors.end());
-    result.successRate = static_cast<double>(successes) / o.trials;
-    result.readsMedian = percentile(reads, 0.5);
-    result.readsP95 = percentile(reads, 0.95);
-    result.readsMax = reads.back();
-    result.phaseErrorMedian = percentile(errors, 0.5);
-    result.phaseErrorMax = errors.back();
+    for (const auto& [rings, trials] : byRings) result.byRings.emplace_back(rings, studyFigures(trials));
+    if (!flat.empty()) result.byResponse.emplace_back("flat", studyFigures(flat));
+    if (!rippled.empty()) result.byResponse.emplace_back("rippled", studyFigures(rippled));
+}
+
+}  // namespace
+
+StudyResult runStudy(const StudyOptions& o) {
+    checkOptions(o);
+    const auto start = std::chrono::steady_clock::now();
+    StudyResult result;
+    result.trials = o.trials;
+    result.perTrial.resize(o.trials);
+    if (o.randomDesigns) {
+        runTrials(o, result.perTrial, [&](int i) { return randomDesignTrial(o, i); });
+    } else {
+        const GivenDesign g = givenDesign(o);
+        const FilterResponse response(g.design);
+        runTrials(o, result.perTrial, [&](int i) { return givenDesignTrial(o, g, response, i); });
+    }
+    std::vector<const StudyTrial*> all;
+    for (const StudyTrial& t : result.perTrial) all.push_back(&t);
+    const StudyFigures f = studyFigures(all);
+    result.successRate = f.successRate;
+    result.readsMedian = f.readsMedian;
+    result.readsP95 = f.readsP95;
+    result.readsMax = f.readsMax;
+    result.phaseErrorMedian = f.phaseErrorMedian;
+    result.phaseErrorMax = f.phaseErrorMax;
+    groupFigures(result);
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
 }
+
+namespace {
+
+nlohmann::json figuresJson(const StudyFigures& f) {
+    return {{"trials", f.trials},
+            {"success_rate", f.successRate},
+            {"reads_median", f.readsMedian},
+            {"reads_p95", f.readsP95},
+            {"reads_max", f.readsMax},
+            {"phase_error_median", f.phaseErrorMedian},
+            {"phase_error_max", f.phaseErrorMax},
+            {"reads_median_per_ring", f.readsMedianPerRing}};
+}
+
+}  // namespace
+
+namespace {
+
+nlohmann::json byRingsJson(const std::vector<std::pair<int, StudyFigures>>& groups) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& [rings, f] : groups) {
+        nlohmann::json j = figuresJson(f);
+        j["rings"] = rings;
+        out.push_back(j);
+    }
+    return out;
+}
+
+nlohmann::json byResponseJson(const std::vector<std::pair<std::string, StudyFigures>>& groups) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& [response, f] : groups) {
+        nlohmann::json j = figuresJson(f);
+        j["response"] = response;
+        out.push_back(j);
+    }
+    return out;
+}
+
+}  // namespace
 
 nlohmann::json StudyResult::toJson() const {
     return {{"trials", trials},
@@ -159,7 +286,9 @@ nlohmann::json StudyResult::toJson() const {
             {"reads_max", readsMax},
             {"phase_error_median", phaseErrorMedian},
             {"phase_error_max", phaseErrorMax},
-            {"seconds", seconds}};
+            {"seconds", seconds},
+            {"by_rings", byRingsJson(byRings)},
+            {"by_response", byResponseJson(byResponse)}};
 }
 
 }  // namespace ringalign

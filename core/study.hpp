@@ -6,14 +6,19 @@
 // Hardware mode: one random chip per trial (V^2 heaters, crosstalk, 8-bit
 // DAC, detector noise), success when the drop at the target is within 0.2 dB
 // of the perfectly aligned filter's.
+// Designs: one design (name or file) for every trial, or a random design per
+// trial (random_design.hpp) drawn from the trial's own seed, with a random
+// chip of it in hardware mode. Figures come per order and flat vs rippled too.
 // Deterministic for a seed whatever the thread count: trial i draws from its own seed.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "alignment.hpp"
+#include "random_design.hpp"
 
 namespace ringalign {
 
@@ -31,6 +36,8 @@ struct StudyOptions {
     StudyMode mode = StudyMode::Ideal;
     int threads = 1;
     std::string design = "paper5";   // name or file (loadDesign)
+    bool randomDesigns = false;       // instead: a random design per trial,
+    RandomDesignRanges designRanges;  // from these ranges (minRings, maxRings, ...)
     double targetNm = 1550.0;         // hardware mode's reference wavelength
     double successPhaseRad = 0.02;    // ideal mode
     double successToleranceDb = 0.2;  // hardware mode
@@ -41,11 +48,24 @@ struct StudyOptions {
 };
 
 struct StudyTrial {
+    int rings = 0;
+    std::string response;        // "butterworth" | "chebyshev" for random designs, "design" for a given one
+    bool flat = true;            // random: RandomDesign::flat; given: its spectrum's ripple <= 0.05 dB
     bool success = false;
     long reads = 0;
     double phaseErrorRad = 0;
     double dropShortfallDb = 0;  // hardware mode; 0 in ideal mode
     std::vector<StageSummary> stages;  // as the method reported them
+};
+
+// The figures of a group of trials.
+struct StudyFigures {
+    int trials = 0;
+    double successRate = 0;
+    double readsMedian = 0, readsP95 = 0;
+    long readsMax = 0;
+    double phaseErrorMedian = 0, phaseErrorMax = 0;
+    double readsMedianPerRing = 0;  // median of reads / rings over the trials
 };
 
 struct StudyResult {
@@ -56,14 +76,25 @@ struct StudyResult {
     double phaseErrorMedian = 0, phaseErrorMax = 0;
     double seconds = 0;
     std::vector<StudyTrial> perTrial;
+    std::vector<std::pair<int, StudyFigures>> byRings;             // ascending order, only orders drawn
+    std::vector<std::pair<std::string, StudyFigures>> byResponse;  // "flat", "rippled": only those drawn
 
     // trials, success_rate, reads_median, reads_p95, reads_max,
-    // phase_error_median, phase_error_max, seconds
+    // phase_error_median, phase_error_max, seconds, and
+    // by_rings: [{rings, trials, success_rate, reads_median, reads_p95, reads_max,
+    //             phase_error_median, phase_error_max, reads_median_per_ring}],
+    // by_response: [{response: "flat" | "rippled", the same but rings}]
     nlohmann::json toJson() const;
 };
 
 // The seed of trial i of a study (a SplitMix64 step): independent streams.
 std::uint64_t trialSeed(std::uint64_t studySeed, int trial);
+
+// The seed of trial i's random design (independent of its start and chip seeds).
+std::uint64_t trialDesignSeed(std::uint64_t studySeed, int trial);
+
+// The figures of any set of trials (nearest-rank percentiles).
+StudyFigures studyFigures(const std::vector<const StudyTrial*>& trials);
 
 // One trial, as the study runs it.
 StudyTrial runStudyTrial(const StudyOptions& options, int trial);

@@ -191,7 +191,10 @@ TEST(RandomDesign, DrawsMetSpecsWithinTheRanges) {
         EXPECT_LE(s.bandwidth3dbNm / s.fsrNm, ranges.maxBandwidthFraction * (1 + 1e-12));
         EXPECT_GE(s.lossDbPerCm, ranges.minLossDbPerCm);
         EXPECT_LE(s.lossDbPerCm, ranges.maxLossDbPerCm);
-        EXPECT_EQ(d.flat, s.response == ResponseShape::Butterworth || s.rippleDb <= ranges.flatRippleDb);
+        const bool smallRipple = s.response == ResponseShape::Butterworth || s.rippleDb <= ranges.flatRippleDb;
+        EXPECT_EQ(d.flat, smallRipple && alignedDropCurvatures(d.design).back() < 0) << seed;
+        // the synthesis keeps a Butterworth design's centre a strict maximum
+        if (s.response == ResponseShape::Butterworth) EXPECT_TRUE(d.flat) << seed;
         flat += d.flat;
         // its own spectrum meets what was asked
         const PassbandMetrics m = designFigures(d.design);

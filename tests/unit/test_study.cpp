@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "error.hpp"
 #include "paper_tables.hpp"
@@ -71,11 +72,118 @@ TEST(Study, HardwareModeJudgesTheDropAgainstTheAlignedFilter) {
     EXPECT_GE(successes, 3);
 }
 
+namespace {
+
+StudyOptions randomDesigns(AlignmentMethod method, int trials, int threads, int minRings, int maxRings) {
+    StudyOptions o = idealPaper(trials, threads, 11);
+    o.method = method;
+    o.randomDesigns = true;
+    o.designRanges.minRings = minRings;
+    o.designRanges.maxRings = maxRings;
+    return o;
+}
+
+int sumOfTrials(const nlohmann::json& groups) {
+    int sum = 0;
+    for (const auto& g : groups) sum += g["trials"].get<int>();
+    return sum;
+}
+
+}  // namespace
+
+TEST(Study, RandomDesignsSameWhateverTheThreads) {
+    const StudyOptions o = randomDesigns(AlignmentMethod::Fast, 10, 1, 2, 8);
+    StudyOptions three = o;
+    three.threads = 3;
+    const StudyResult a = runStudy(o), b = runStudy(three);
+    ASSERT_EQ(a.perTrial.size(), b.perTrial.size());
+    std::set<int> orders;
+    for (size_t i = 0; i < a.perTrial.size(); ++i) {
+        EXPECT_EQ(a.perTrial[i].rings, b.perTrial[i].rings);
+        EXPECT_EQ(a.perTrial[i].response, b.perTrial[i].response);
+        EXPECT_EQ(a.perTrial[i].reads, b.perTrial[i].reads);
+        EXPECT_EQ(a.perTrial[i].phaseErrorRad, b.perTrial[i].phaseErrorRad);
+        orders.insert(a.perTrial[i].rings);
+    }
+    EXPECT_GE(orders.size(), 3u);  // the designs do differ between trials
+    const StudyTrial fourth = runStudyTrial(o, 4);
+    EXPECT_EQ(fourth.rings, a.perTrial[4].rings);
+    EXPECT_EQ(fourth.reads, a.perTrial[4].reads);
+    // the design's seed is not the start's
+    EXPECT_NE(trialDesignSeed(11, 4), trialSeed(11, 4));
+}
+
+TEST(Study, FiguresPerOrderAndResponseAddUp) {
+    StudyOptions o = randomDesigns(AlignmentMethod::Fast, 16, 2, 2, 5);
+    o.mode = StudyMode::Hardware;
+    const StudyResult r = runStudy(o);
+    const auto j = r.toJson();
+    ASSERT_TRUE(j.contains("by_rings"));
+    ASSERT_TRUE(j.contains("by_response"));
+    EXPECT_EQ(sumOfTrials(j["by_rings"]), 16);
+    EXPECT_EQ(sumOfTrials(j["by_response"]), 16);
+    int previous = 0;
+    for (const auto& g : j["by_rings"]) {
+        for (const char* key : {"rings", "trials", "success_rate", "reads_median", "reads_p95", "reads_max",
+                                "phase_error_median", "phase_error_max", "reads_median_per_ring"})
+            EXPECT_TRUE(g.contains(key)) << key;
+        const int rings = g["rings"].get<int>();
+        EXPECT_GT(rings, previous);
+        EXPECT_GE(rings, 2);
+        EXPECT_LE(rings, 5);
+        previous = rings;
+        // the group's figures are its trials'
+        std::vector<const StudyTrial*> mine;
+        for (const StudyTrial& t : r.perTrial)
+            if (t.rings == rings) mine.push_back(&t);
+        EXPECT_EQ(g["trials"].get<int>(), static_cast<int>(mine.size()));
+        EXPECT_DOUBLE_EQ(g["reads_median"].get<double>(), studyFigures(mine).readsMedian);
+        EXPECT_DOUBLE_EQ(g["reads_median_per_ring"].get<double>(), studyFigures(mine).readsMedianPerRing);
+    }
+    for (const auto& g : j["by_response"]) {
+        const std::string response = g["response"];
+        EXPECT_TRUE(response == "flat" || response == "rippled") << response;
+    }
+    for (const StudyTrial& t : r.perTrial) {
+        EXPECT_TRUE(t.response == "butterworth" || t.response == "chebyshev") << t.response;
+        if (t.response == "butterworth") {
+            EXPECT_TRUE(t.flat);
+        }
+        EXPECT_EQ(t.success, t.dropShortfallDb <= 0.2);
+    }
+}
+
+TEST(Study, DesignFileStudiesReportOneOrder) {
+    const StudyResult r = runStudy(idealPaper(3, 1));
+    ASSERT_EQ(r.byRings.size(), 1u);
+    EXPECT_EQ(r.byRings[0].first, 5);
+    EXPECT_EQ(r.byRings[0].second.trials, 3);
+    EXPECT_EQ(r.perTrial[0].response, "design");
+    EXPECT_EQ(r.perTrial[0].rings, 5);
+}
+
+TEST(Study, PaperAlignsSmallRandomDesigns) {
+    StudyOptions o = randomDesigns(AlignmentMethod::Paper, 24, 2, 2, 4);
+    o.designRanges.chebyshevFraction = 0;  // even-order Chebyshev dips at phi = 0: ||phi|| <= 0.02 is not their maximum
+    const StudyResult r = runStudy(o);
+    EXPECT_GE(r.successRate, 0.85);
+    ASSERT_EQ(r.byRings.size(), 3u);
+    for (const auto& [rings, f] : r.byRings) {
+        EXPECT_GE(f.successRate, 0.7) << rings << " rings";
+        // 10 cycles of 256-setting sweeps per ring, then the simplex
+        EXPECT_GT(f.readsMedian, 10 * 256 * rings) << rings << " rings";
+    }
+    ASSERT_EQ(r.byResponse.size(), 1u);
+    EXPECT_EQ(r.byResponse[0].first, "flat");
+    for (const StudyTrial& t : r.perTrial) EXPECT_EQ(t.success, t.phaseErrorRad <= 0.02);
+}
+
 TEST(Study, RejectsBadOptions) {
     EXPECT_THROW(runStudy(idealPaper(0, 1)), InputError);
     EXPECT_THROW(runStudy(idealPaper(5, 0)), InputError);
     EXPECT_THROW(studyModeFromName("real"), InputError);
     EXPECT_EQ(studyModeFromName("hardware"), StudyMode::Hardware);
+    EXPECT_THROW(runStudy(randomDesigns(AlignmentMethod::Fast, 2, 1, 4, 3)), InputError);
 }
 
 TEST(PaperTables, SummaryStatistics) {
