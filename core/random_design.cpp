@@ -60,6 +60,8 @@ RandomDesign randomDesign(std::uint64_t seed, const RandomDesignRanges& ranges) 
         // flat: no ripple to speak of and all rings on resonance a strict maximum
         const bool ripple = d.spec.response == ResponseShape::Chebyshev && d.spec.rippleDb > ranges.flatRippleDb;
         d.flat = !ripple && alignedDropCurvatures(d.design).back() < 0;
+        // a Butterworth design whose centre is a saddle is no Butterworth design to align
+        if (d.spec.response == ResponseShape::Butterworth && !d.flat) continue;
         d.draws = draw;
         return d;
     }
