@@ -8,7 +8,7 @@
 #include "alignment_run.hpp"
 #include "chip.hpp"
 #include "chip_station.hpp"
-#include "cli_args.hpp"
+#include "cli_app.hpp"
 #include "error.hpp"
 #include "hardware_station.hpp"
 
@@ -16,42 +16,38 @@ namespace ringalign::cli {
 
 namespace {
 
-const std::set<std::string> kAlignValues{"target", "chip", "seed", "chip-file", "design", "method", "session",
-                                         "noise-seed", "voltage-limit", "board", "laser", "laser-model",
-                                         "watchdog-ms"};
-const std::set<std::string> kAlignFlags{"sim", "json"};
+struct AlignOptions {
+    double targetNm = 0;
+    std::string method = "fast";
+    std::string sessionPath;
+    double voltageLimitV = 0;
+    CLI::Option* voltageLimitOption = nullptr;
+    bool json = false;
+    bool sim = false;
+    ChipSourceOptions chip;
+    std::uint64_t noiseSeed = 1;
+    std::string boardPort, laserPort, laserModel;
+    int watchdogMs = devices::HardwareStationOptions{}.watchdogMs;
+};
 
-// The one place a station is made from the arguments. --sim: a simulated
-// chip (demo die, random chip from a seed, or a chip file).
-std::unique_ptr<Station> makeStation(const Args& args, double targetNm) {
-    if (args.has("sim")) {
-        const int sources = args.has("chip") + args.has("seed") + args.has("chip-file");
-        if (sources > 1) throw UsageError("give one of --chip, --seed and --chip-file");
-        if (args.has("design") && !args.has("seed")) throw UsageError("--design goes with --seed");
-        ChipSpec spec;
-        if (args.has("chip-file"))
-            spec = chipFromJson(readTextFile(args.text("chip-file")), args.text("chip-file"));
-        else if (args.has("seed"))
-            spec = randomChip(static_cast<std::uint64_t>(args.integer("seed", 0, 0, 9223372036854775807L)),
-                              loadDesign(args.text("design", "paper5")));
-        else
-            spec = demoDie(args.text("chip", "C"));
-        const auto noiseSeed = static_cast<std::uint64_t>(args.integer("noise-seed", 1, 0, 9223372036854775807L));
-        auto station = std::make_unique<ChipStation>(std::move(spec), targetNm, noiseSeed);
-        if (args.has("voltage-limit")) station->setVoltageLimitV(args.number("voltage-limit", 0));
+// The one place a station is made from the options. --sim: a simulated chip
+// (demo die, random chip from a seed, or a chip file).
+std::unique_ptr<Station> makeStation(const AlignOptions& o) {
+    if (o.sim) {
+        auto station = std::make_unique<ChipStation>(o.chip.make(), o.targetNm, o.noiseSeed);
+        if (o.voltageLimitOption->count()) station->setVoltageLimitV(o.voltageLimitV);
         return station;
     }
-    if (args.has("board") || args.has("laser")) {  // real instruments (or `ringalign emulate`)
-        if (!args.has("board") || !args.has("laser") || !args.has("laser-model"))
+    if (!o.boardPort.empty() || !o.laserPort.empty()) {  // real instruments (or `ringalign emulate`)
+        if (o.boardPort.empty() || o.laserPort.empty() || o.laserModel.empty())
             throw UsageError("hardware needs --board PORT --laser PORT --laser-model M");
-        devices::HardwareStationOptions o;
-        o.voltageLimitV = args.number("voltage-limit", -1);
-        o.watchdogMs = static_cast<int>(args.integer("watchdog-ms", o.watchdogMs, 0, 600000));
+        devices::HardwareStationOptions h;
+        h.voltageLimitV = o.voltageLimitOption->count() ? o.voltageLimitV : -1;
+        h.watchdogMs = o.watchdogMs;
         devices::LaserOptions laserOptions;
         laserOptions.pollInterval = std::chrono::milliseconds(2);  // a stepped spectrum polls "settled?" often
-        auto station = devices::HardwareStation::open(args.text("board"), args.text("laser"), args.text("laser-model"),
-                                                      o, {}, laserOptions);
-        station->setWavelengthNm(targetNm);
+        auto station = devices::HardwareStation::open(o.boardPort, o.laserPort, o.laserModel, h, {}, laserOptions);
+        station->setWavelengthNm(o.targetNm);
         return station;
     }
     throw UsageError("choose a station: --sim, or --board PORT --laser PORT --laser-model M");
@@ -82,22 +78,77 @@ void printText(const AlignmentRun& run) {
 
 }  // namespace
 
-int runAlign(const std::vector<std::string>& argv) {
-    return runReportingErrors("align", [&] {
-        const Args args(argv, kAlignValues, kAlignFlags);
-        AlignmentRunOptions options;
-        options.targetNm = args.requiredNumber("target");
-        if (!(options.targetNm > 0)) throw UsageError("--target must be a positive wavelength in nm");
-        options.alignment.method = methodFromName(args.text("method", "fast"));
-        options.sessionPath = args.text("session");
-        std::unique_ptr<Station> station = makeStation(args, options.targetNm);
-        const AlignmentRun run = runAlignment(*station, options);
-        if (args.has("json"))
-            std::cout << run.toJson().dump() << std::endl;
-        else
-            printText(run);
-        return run.success ? 0 : 1;
-    });
+Command addAlignCommand(CLI::App& root) {
+    auto o = std::make_shared<AlignOptions>();
+    CLI::App* c = root.add_subcommand(
+        "align",
+        "Align a filter's resonances at a target wavelength, on a simulated chip or on hardware.\n"
+        "  ringalign align --target NM --sim [--chip A|B|C|D | --seed N [--design D] | --chip-file FILE] ...\n"
+        "  ringalign align --target NM --board PORT --laser PORT --laser-model M [--watchdog-ms MS] ...");
+    c->add_option("--target", o->targetNm, "Reference wavelength to align the passband to, nm")
+        ->required()
+        ->type_name("NM")
+        ->check(positiveNumber());
+    c->add_option("--method", o->method, "Alignment method")
+        ->check(quiet(CLI::IsMember({"fast", "paper"})))
+        ->type_name("fast|paper")
+        ->capture_default_str();
+    c->add_option("--session", o->sessionPath,
+                  "Session file to write (journaled to FILE.journal while the run goes on)")
+        ->type_name("FILE");
+    o->voltageLimitOption =
+        c->add_option("--voltage-limit", o->voltageLimitV,
+                      "Highest heater voltage, V (default: the DAC's full scale, 3 V, or the board's own limit)")
+            ->type_name("V")
+            ->check(numberIn(0, 100));
+    c->add_flag("--json", o->json, "Print the result as one JSON object");
+
+    const std::string sim = "Simulated station";
+    auto* simFlag = c->add_flag("--sim", o->sim, "Align a simulated chip")->group(sim);
+    o->chip.addTo(*c, sim);
+    c->add_option("--noise-seed", o->noiseSeed, "Seed of the simulated detector noise")
+        ->type_name("N")
+        ->capture_default_str()
+        ->group(sim);
+
+    const std::string hw = "Hardware station";
+    auto* board = c->add_option("--board", o->boardPort, "Controller board's serial port (or an emulator link)")
+                      ->type_name("PORT")
+                      ->group(hw);
+    auto* laser = c->add_option("--laser", o->laserPort, "Tunable laser's serial port (or an emulator link)")
+                      ->type_name("PORT")
+                      ->group(hw);
+    c->add_option("--laser-model", o->laserModel, "Tunable laser model")
+        ->check(quiet(CLI::IsMember(devices::laserModelNames())))
+        ->type_name("santec-tsl570|keysight-8164b|santec-tsl550")
+        ->group(hw);
+    c->add_option("--watchdog-ms", o->watchdogMs,
+                  "Host silence after which the board switches the heaters off during the run, ms (0: off)")
+        ->type_name("MS")
+        ->check(numberIn(0, 600000))
+        ->capture_default_str()
+        ->group(hw);
+    simFlag->excludes(board)->excludes(laser);
+    c->footer(std::string("Success on a simulator: the drop at the target within 0.2 dB of the perfectly "
+                          "aligned filter's; on hardware: the passband's centre within 0.05 nm of the target "
+                          "and its ripple under 1 dB.\n") +
+              kExitCodesHelp);
+
+    return {c, [o] {
+                return runReportingErrors("align", [&] {
+                    AlignmentRunOptions options;
+                    options.targetNm = o->targetNm;
+                    options.alignment.method = methodFromName(o->method);
+                    options.sessionPath = o->sessionPath;
+                    std::unique_ptr<Station> station = makeStation(*o);
+                    const AlignmentRun run = runAlignment(*station, options);
+                    if (o->json)
+                        std::cout << run.toJson().dump() << std::endl;
+                    else
+                        printText(run);
+                    return run.success ? kExitOk : kExitNotAligned;
+                });
+            }};
 }
 
 }  // namespace ringalign::cli

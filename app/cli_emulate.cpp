@@ -4,13 +4,15 @@
 #include <csignal>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <thread>
 
 #include "chip.hpp"
-#include "cli_args.hpp"
+#include "cli_app.hpp"
 #include "emulator.hpp"
 #include "error.hpp"
 #include "filter_design.hpp"
+#include "laser.hpp"
 
 namespace ringalign::cli {
 
@@ -19,73 +21,114 @@ namespace {
 volatile std::sig_atomic_t stopRequested = 0;
 extern "C" void onStopSignal(int) { stopRequested = 1; }
 
-const std::set<std::string> kEmulateValues{
-    "board", "laser", "laser-model", "chip", "seed", "design", "chip-file", "noise-seed", "latency-ms",
-    "voltage-limit", "laser-tune-ms", "close-board-after", "garbage-every", "stale-every", "delay-every",
-    "delay-ms", "laser-fault-after"};
+struct EmulateOptions {
+    std::string boardLink, laserLink;
+    std::string laserModel = "santec-tsl570";
+    ChipSourceOptions chip;
+    std::uint64_t noiseSeed = 1;
+    double voltageLimitV = 0;
+    CLI::Option* voltageLimitOption = nullptr;
+    double latencyMs = 0;
+    int laserTuneMs = 30;
+    CLI::Option* laserTuneOption = nullptr;
+    long closeBoardAfter = -1, garbageEvery = 0, staleEvery = 0, delayEvery = 0, laserFaultAfter = -1;
+    int delayMs = 0;
+};
 
-ChipSpec chipFromEmulateArgs(const Args& args) {
-    const int sources = args.has("chip") + args.has("seed") + args.has("chip-file");
-    if (sources > 1) throw UsageError("give one of --chip, --seed and --chip-file");
-    if (args.has("design") && !args.has("seed")) throw UsageError("--design goes with --seed");
-    if (args.has("chip-file")) return chipFromJson(readTextFile(args.text("chip-file")), args.text("chip-file"));
-    if (args.has("seed"))
-        return randomChip(static_cast<std::uint64_t>(args.integer("seed", 0, 0, 9223372036854775807L)),
-                          loadDesign(args.text("design", "paper5")));
-    return demoDie(args.text("chip", "C"));
+devices::EmulatorOptions emulatorOptions(const EmulateOptions& e) {
+    devices::EmulatorOptions o;
+    o.chip = e.chip.make();
+    if (e.voltageLimitOption->count()) {
+        if (!(e.voltageLimitV <= o.chip.vMax))
+            throw UsageError("--voltage-limit must be between 0 and the DAC full scale (" +
+                             std::to_string(o.chip.vMax) + " V)");
+        o.chip.voltageLimitV = e.voltageLimitV;
+    }
+    o.noiseSeed = e.noiseSeed;
+    o.laserModel = e.laserModel;
+    o.boardLink = e.boardLink;
+    o.laserLink = e.laserLink;
+    o.latency = std::chrono::microseconds(std::lround(e.latencyMs * 1000));
+    if (e.laserTuneOption->count()) {
+        o.laser.tuneTime = std::chrono::milliseconds(e.laserTuneMs);
+        o.laser.ldOnTime = o.laser.tuneTime;
+    }
+    devices::EmulatorFaults& f = o.faults;
+    f.closeBoardAfter = e.closeBoardAfter;
+    f.garbageEvery = e.garbageEvery;
+    f.staleEvery = e.staleEvery;
+    f.delayEvery = e.delayEvery;
+    f.delay = std::chrono::milliseconds(e.delayMs);
+    f.laserFaultAfter = e.laserFaultAfter;
+    if (f.delayEvery > 0 && f.delay.count() == 0) throw UsageError("--delay-every needs --delay-ms");
+    return o;
+}
+
+int run(const EmulateOptions& e) {
+    const devices::EmulatorOptions o = emulatorOptions(e);
+    std::signal(SIGINT, onStopSignal);
+    std::signal(SIGTERM, onStopSignal);
+    devices::Emulator emulator(o);
+    emulator.start();
+    std::cout << "board " << o.boardLink << " (" << o.chip.ringCount() << " heaters, code limit "
+              << emulator.codeLimit() << ")\n"
+              << "laser " << o.laserLink << " (" << o.laserModel << ")\n"
+              << "chip " << (o.chip.name.empty() ? "(unnamed)" : o.chip.name) << "\n"
+              << "ready" << std::endl;
+    while (!stopRequested) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    emulator.stop();
+    std::cout << "stopped after " << emulator.boardRequests() << " board and " << emulator.laserRequests()
+              << " laser requests" << std::endl;
+    return kExitOk;  // the emulator's destructor removes the links
+}
+
+void addFaultOptions(CLI::App& c, EmulateOptions& o) {
+    const std::string g = "Faults (for tests)";
+    c.add_option("--close-board-after", o.closeBoardAfter, "Hang up the board link after K replies (-1: never)")
+        ->type_name("K")->check(numberIn(-1L, 1L << 40))->capture_default_str()->group(g);
+    c.add_option("--garbage-every", o.garbageEvery, "Send garbage before every K-th reply (0: never)")
+        ->type_name("K")->check(numberIn(0L, 1L << 40))->capture_default_str()->group(g);
+    c.add_option("--stale-every", o.staleEvery, "Repeat the previous reply before every K-th (0: never)")
+        ->type_name("K")->check(numberIn(0L, 1L << 40))->capture_default_str()->group(g);
+    c.add_option("--delay-every", o.delayEvery, "Hold back every K-th reply (0: never)")
+        ->type_name("K")->check(numberIn(0L, 1L << 40))->capture_default_str()->group(g);
+    c.add_option("--delay-ms", o.delayMs, "How long --delay-every holds a reply back, ms")
+        ->type_name("MS")->check(numberIn(0, 600000))->capture_default_str()->group(g);
+    c.add_option("--laser-fault-after", o.laserFaultAfter,
+                 "The laser reports an LD temperature fault after K requests (-1: never)")
+        ->type_name("K")->check(numberIn(-1L, 1L << 40))->capture_default_str()->group(g);
 }
 
 }  // namespace
 
-int runEmulate(const std::vector<std::string>& argv) {
-    return runReportingErrors("emulate", [&]() -> int {
-        const Args args(argv, kEmulateValues, {});
-        if (!args.has("board") || !args.has("laser"))
-            throw UsageError("--board LINK and --laser LINK are required (paths for the two pty symlinks)");
-        devices::EmulatorOptions o;
-        o.chip = chipFromEmulateArgs(args);
-        if (args.has("voltage-limit")) {
-            const double v = args.number("voltage-limit", 0);
-            if (!(v >= 0 && v <= o.chip.vMax))
-                throw UsageError("--voltage-limit must be between 0 and the DAC full scale (" +
-                                 std::to_string(o.chip.vMax) + " V)");
-            o.chip.voltageLimitV = v;
-        }
-        o.noiseSeed = static_cast<std::uint64_t>(args.integer("noise-seed", 1, 0, 9223372036854775807L));
-        o.laserModel = args.text("laser-model", "santec-tsl570");
-        o.boardLink = args.text("board");
-        o.laserLink = args.text("laser");
-        const double latencyMs = args.number("latency-ms", 0);
-        if (!(latencyMs >= 0 && latencyMs <= 10000)) throw UsageError("--latency-ms must be between 0 and 10000");
-        o.latency = std::chrono::microseconds(std::lround(latencyMs * 1000));
-        if (args.has("laser-tune-ms")) {
-            o.laser.tuneTime = std::chrono::milliseconds(args.integer("laser-tune-ms", 30, 0, 60000));
-            o.laser.ldOnTime = o.laser.tuneTime;
-        }
-        devices::EmulatorFaults& f = o.faults;
-        f.closeBoardAfter = args.integer("close-board-after", -1, -1, 1L << 40);
-        f.garbageEvery = args.integer("garbage-every", 0, 0, 1L << 40);
-        f.staleEvery = args.integer("stale-every", 0, 0, 1L << 40);
-        f.delayEvery = args.integer("delay-every", 0, 0, 1L << 40);
-        f.delay = std::chrono::milliseconds(args.integer("delay-ms", 0, 0, 600000));
-        f.laserFaultAfter = args.integer("laser-fault-after", -1, -1, 1L << 40);
-        if (f.delayEvery > 0 && f.delay.count() == 0) throw UsageError("--delay-every needs --delay-ms");
-
-        std::signal(SIGINT, onStopSignal);
-        std::signal(SIGTERM, onStopSignal);
-        devices::Emulator emulator(o);
-        emulator.start();
-        std::cout << "board " << o.boardLink << " (" << o.chip.ringCount() << " heaters, code limit "
-                  << emulator.codeLimit() << ")\n"
-                  << "laser " << o.laserLink << " (" << o.laserModel << ")\n"
-                  << "chip " << (o.chip.name.empty() ? "(unnamed)" : o.chip.name) << "\n"
-                  << "ready" << std::endl;
-        while (!stopRequested) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        emulator.stop();
-        std::cout << "stopped after " << emulator.boardRequests() << " board and " << emulator.laserRequests()
-                  << " laser requests" << std::endl;
-        return 0;  // the emulator's destructor removes the links
-    });
+Command addEmulateCommand(CLI::App& root) {
+    auto o = std::make_shared<EmulateOptions>();
+    CLI::App* c = root.add_subcommand(
+        "emulate",
+        "The virtual probe station: serves the controller board and a tunable laser on two pseudo-terminals "
+        "(symlinked at the LINK paths) over one simulated chip; prints 'ready', runs until SIGINT or SIGTERM");
+    c->add_option("--board", o->boardLink, "Path for the board link's symlink")->required()->type_name("LINK");
+    c->add_option("--laser", o->laserLink, "Path for the laser link's symlink")->required()->type_name("LINK");
+    c->add_option("--laser-model", o->laserModel, "Laser whose command set is served")
+        ->check(quiet(CLI::IsMember(devices::laserModelNames())))
+        ->type_name("santec-tsl570|keysight-8164b|santec-tsl550")
+        ->capture_default_str();
+    o->chip.addTo(*c, "Chip");
+    c->add_option("--noise-seed", o->noiseSeed, "Seed of the detector noise")
+        ->type_name("N")->capture_default_str()->group("Chip");
+    o->voltageLimitOption = c->add_option("--voltage-limit", o->voltageLimitV,
+                                          "The board's heater limit, V (default: the DAC's full scale)")
+                                ->type_name("V")
+                                ->check(numberIn(0, 100));
+    c->add_option("--latency-ms", o->latencyMs, "Delay before every reply, ms")
+        ->type_name("MS")->check(numberIn(0.0, 10000.0))->capture_default_str();
+    o->laserTuneOption = c->add_option("--laser-tune-ms", o->laserTuneMs, "Time a wavelength change takes, ms")
+                             ->type_name("MS")
+                             ->check(numberIn(0, 60000))
+                             ->capture_default_str();
+    addFaultOptions(*c, *o);
+    c->footer(kExitCodesHelp);
+    return {c, [o] { return runReportingErrors("emulate", [&] { return run(*o); }); }};
 }
 
 }  // namespace ringalign::cli

@@ -1,42 +1,95 @@
 // `ringalign study`: the paper's robustness study, for either method.
 #include <algorithm>
 #include <iostream>
+#include <memory>
 #include <thread>
 
-#include "cli_args.hpp"
+#include "cli_app.hpp"
 #include "error.hpp"
 #include "study.hpp"
 
 namespace ringalign::cli {
 
-int runStudy(const std::vector<std::string>& argv) {
-    return runReportingErrors("study", [&] {
-        const Args args(argv, {"trials", "seed", "method", "mode", "threads", "design", "target"}, {"json"});
-        StudyOptions o;
-        o.trials = static_cast<int>(args.integer("trials", 100, 1, 100000000));
-        o.seed = static_cast<std::uint64_t>(args.integer("seed", 1, 0, 9223372036854775807L));
-        o.method = methodFromName(args.text("method", "paper"));
-        o.mode = studyModeFromName(args.text("mode", "ideal"));
-        const long cores = std::max(1u, std::thread::hardware_concurrency());
-        o.threads = static_cast<int>(args.integer("threads", cores, 1, 1024));
-        o.design = args.text("design", "paper5");
-        o.targetNm = args.number("target", 1550.0);
-        if (!(o.targetNm > 0)) throw UsageError("--target must be a positive wavelength in nm");
-        const StudyResult r = runStudy(o);
-        if (args.has("json")) {
-            std::cout << r.toJson().dump() << std::endl;
-        } else {
-            std::cout << "study: " << r.trials << " trials, method " << methodName(o.method) << ", "
-                      << studyModeName(o.mode) << " mode, seed " << o.seed << ", " << o.threads << " threads\n"
-                      << "success rate     " << 100.0 * r.successRate << " %\n"
-                      << "reads            median " << r.readsMedian << ", 95th percentile " << r.readsP95
-                      << ", max " << r.readsMax << "\n"
-                      << "phase error      median " << r.phaseErrorMedian << " rad, max " << r.phaseErrorMax
-                      << " rad\n"
-                      << "time             " << r.seconds << " s\n";
-        }
-        return 0;
-    });
+namespace {
+
+struct StudyCommandOptions {
+    int trials = 100;
+    std::uint64_t seed = 1;
+    std::string method = "paper";
+    std::string mode = "ideal";
+    int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    std::string design = "paper5";
+    double targetNm = 1550.0;
+    bool json = false;
+};
+
+void printText(const StudyOptions& o, const StudyResult& r) {
+    std::cout << "study: " << r.trials << " trials, method " << methodName(o.method) << ", "
+              << studyModeName(o.mode) << " mode, seed " << o.seed << ", " << o.threads << " threads\n"
+              << "success rate     " << 100.0 * r.successRate << " %\n"
+              << "reads            median " << r.readsMedian << ", 95th percentile " << r.readsP95 << ", max "
+              << r.readsMax << "\n"
+              << "phase error      median " << r.phaseErrorMedian << " rad, max " << r.phaseErrorMax << " rad\n"
+              << "time             " << r.seconds << " s\n";
+}
+
+int run(const StudyCommandOptions& c) {
+    StudyOptions o;
+    o.trials = c.trials;
+    o.seed = c.seed;
+    o.method = methodFromName(c.method);
+    o.mode = studyModeFromName(c.mode);
+    o.threads = c.threads;
+    o.design = c.design;
+    o.targetNm = c.targetNm;
+    const StudyResult r = runStudy(o);
+    if (c.json)
+        std::cout << r.toJson().dump() << std::endl;
+    else
+        printText(o, r);
+    return kExitOk;
+}
+
+}  // namespace
+
+Command addStudyCommand(CLI::App& root) {
+    auto o = std::make_shared<StudyCommandOptions>();
+    CLI::App* c = root.add_subcommand(
+        "study",
+        "The paper's robustness study: many alignments from random starts (ideal mode: the paper's simulation; "
+        "hardware mode: one random chip per trial)");
+    c->add_option("--trials", o->trials, "Alignments to run")
+        ->type_name("N")
+        ->check(numberIn(1, 100000000))
+        ->capture_default_str();
+    c->add_option("--seed", o->seed, "Seed of the study (results depend on it alone)")
+        ->type_name("S")
+        ->capture_default_str();
+    c->add_option("--method", o->method, "Alignment method")
+        ->check(quiet(CLI::IsMember({"fast", "paper"})))
+        ->type_name("fast|paper")
+        ->capture_default_str();
+    c->add_option("--mode", o->mode,
+                  "ideal: phases set directly, no noise, success ||phi|| <= 0.02 rad; hardware: 8-bit heaters, "
+                  "crosstalk, noise, success within 0.2 dB of the aligned drop")
+        ->check(quiet(CLI::IsMember({"ideal", "hardware"})))
+        ->type_name("ideal|hardware")
+        ->capture_default_str();
+    c->add_option("--threads", o->threads, "Worker threads (default: the machine's cores)")
+        ->type_name("T")
+        ->check(numberIn(1, 1024));
+    c->add_option("--design", o->design, "paper5, tworing or a design JSON file")
+        ->type_name("D")
+        ->capture_default_str();
+    c->add_option("--target", o->targetNm, "Hardware mode's reference wavelength, nm")
+        ->type_name("NM")
+        ->check(positiveNumber())
+        ->capture_default_str();
+    c->add_flag("--json", o->json,
+                "Print one JSON object: trials, success_rate, reads_median, reads_p95, reads_max, "
+                "phase_error_median, phase_error_max, seconds");
+    c->footer(kExitCodesHelp);
+    return {c, [o] { return runReportingErrors("study", [&] { return run(*o); }); }};
 }
 
 }  // namespace ringalign::cli

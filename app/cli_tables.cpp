@@ -1,25 +1,52 @@
 // `ringalign tables`: the paper's Tables I-III re-done on the simulated demo wafer.
 #include <iostream>
+#include <memory>
 
-#include "cli_args.hpp"
+#include "cli_app.hpp"
 #include "error.hpp"
 #include "paper_tables.hpp"
 
 namespace ringalign::cli {
 
-int runTables(const std::vector<std::string>& argv) {
-    return runReportingErrors("tables", [&] {
-        const Args args(argv, {"method", "repeats"}, {"json"});
-        PaperTablesOptions o;
-        o.method = methodFromName(args.text("method", "paper"));
-        o.repeatTrials = static_cast<int>(args.integer("repeats", 50, 1, 100000));
-        const PaperTables tables = computePaperTables(o);
-        if (args.has("json"))
-            std::cout << tables.toJson().dump() << std::endl;
-        else
-            std::cout << tables.toText();
-        return 0;
-    });
+namespace {
+
+struct TablesOptions {
+    std::string method = "paper";
+    int repeats = 50;
+    bool json = false;
+};
+
+}  // namespace
+
+Command addTablesCommand(CLI::App& root) {
+    auto o = std::make_shared<TablesOptions>();
+    CLI::App* c = root.add_subcommand(
+        "tables",
+        "The paper's Tables I-III on the simulated demo wafer: dies A-D at 1547.6-1552.0 nm, repeated "
+        "alignments of die C at 1550.6 nm, die B stepped across 1547.2-1549.3 nm");
+    c->add_option("--method", o->method, "Alignment method")
+        ->check(quiet(CLI::IsMember({"fast", "paper"})))
+        ->type_name("fast|paper")
+        ->capture_default_str();
+    c->add_option("--repeats", o->repeats, "Alignments of die C from the same start, with new detector noise each")
+        ->type_name("N")
+        ->check(numberIn(1, 100000))
+        ->capture_default_str();
+    c->add_flag("--json", o->json, "Print the tables as one JSON object");
+    c->footer(kExitCodesHelp);
+    return {c, [o] {
+                return runReportingErrors("tables", [&] {
+                    PaperTablesOptions options;
+                    options.method = methodFromName(o->method);
+                    options.repeatTrials = o->repeats;
+                    const PaperTables tables = computePaperTables(options);
+                    if (o->json)
+                        std::cout << tables.toJson().dump() << std::endl;
+                    else
+                        std::cout << tables.toText();
+                    return kExitOk;
+                });
+            }};
 }
 
 }  // namespace ringalign::cli

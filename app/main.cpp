@@ -1,64 +1,139 @@
-// ringalign: the GUI, or one of the headless commands. No logic of its own.
-#include <cstring>
+// ringalign: the window, or one of the headless commands. No logic of its own:
+// the command line is defined here and in the cli_*.cpp files (CLI11).
 #include <iostream>
 #include <map>
 #include <string>
 #include <vector>
 
-#include "cli_args.hpp"
+#include "cli_app.hpp"
 
 #ifdef RINGALIGN_WITH_GUI
-int runGui(int argc, char** argv);  // ui/gui_main.cpp
+#include "gui_main.hpp"
 #endif
 
 namespace {
 
-void printUsage(std::ostream& out) {
-    out << "usage: ringalign [--demo] [--screenshot FILE [--align NM]]   open the window\n"
-           "       ringalign spectrum [--design paper5|tworing|FILE] [--start NM --stop NM --points N]\n"
-           "                          [--csv FILE] [--json]\n"
-           "       ringalign align --target NM --sim [--chip A|B|C|D | --seed N [--design D] | --chip-file FILE]\n"
-           "                       [--method paper|fast] [--session FILE] [--noise-seed N] [--voltage-limit V] [--json]\n"
-           "       ringalign study --trials N --seed S --method paper|fast --mode ideal|hardware [--threads T] [--json]\n"
-           "       ringalign tables [--method paper|fast] [--json]\n"
-           "       ringalign emulate --board LINK --laser LINK [--laser-model M] [--chip A|B|C|D | --seed N] [...]; ringalign ports [--json]\n"
-           "       ringalign --help | --version\n";
+const char* const kForms =
+    "Forms:\n"
+    "  ringalign [--demo] [FILE...]                        the window (FILE: session files or journals)\n"
+    "  ringalign --screenshot OUT.png [--demo [--align NM] | FILE]\n"
+    "  ringalign spectrum [--design D] [--start NM --stop NM --points N] [--csv FILE] [--json]\n"
+    "  ringalign align --target NM --sim [--chip A|B|C|D | --seed N [--design D] | --chip-file FILE]\n"
+    "                  [--method fast|paper] [--session FILE] [--noise-seed N] [--voltage-limit V] [--json]\n"
+    "  ringalign align --target NM --board PORT --laser PORT --laser-model M\n"
+    "                  [--method fast|paper] [--session FILE] [--voltage-limit V] [--watchdog-ms MS] [--json]\n"
+    "  ringalign study --trials N --seed S --method fast|paper --mode ideal|hardware [--design D] [--target NM]\n"
+    "                  [--threads T] [--json]\n"
+    "  ringalign tables [--method fast|paper] [--repeats N] [--json]\n"
+    "  ringalign emulate --board LINK --laser LINK [--laser-model M] [--chip ... | --seed N | --chip-file FILE]\n"
+    "                  [fault options]\n"
+    "  ringalign ports [--json]\n"
+    "'ringalign COMMAND --help' lists a command's options with their units and defaults.\n";
+
+struct GuiCommandLine {
+    bool demo = false;
+    std::string screenshotPath;
+    double alignNm = 0;
+    CLI::Option* screenshotOption = nullptr;
+    CLI::Option* alignOption = nullptr;
+    std::vector<std::string> files;
+    bool man = false;
+};
+
+void addWindowOptions(CLI::App& root, GuiCommandLine& gui) {
+    const std::string g = "Window";
+    auto* demo = root.add_flag("--demo", gui.demo, "Open on the simulated demo wafer (die A connected)")->group(g);
+    gui.screenshotOption = root.add_option("--screenshot", gui.screenshotPath,
+                                           "Render the window offscreen to a PNG and exit (0 aligned or shown, "
+                                           "1 not aligned, 3 file not written)")
+                               ->type_name("OUT.png")
+                               ->group(g);
+    gui.alignOption = root.add_option("--align", gui.alignNm, "With --screenshot --demo: align to NM first, nm")
+                          ->type_name("NM")
+                          ->check(ringalign::cli::numberIn(1260.0, 1675.0))
+                          ->needs(gui.screenshotOption)
+                          ->needs(demo)
+                          ->group(g);
+    root.add_option("files", gui.files, "Session files or journals to open, one window each")
+        ->type_name("FILE...")
+        ->check(ringalign::cli::quiet(CLI::ExistingFile))
+        ->excludes(demo)
+        ->group(g);
+    root.add_flag("--man", gui.man, "Print the man page (roff) and exit")->group("");  // for the build
+}
+
+// The subcommand being parsed when an error or --help came, or the root.
+const CLI::App& selectedCommand(const CLI::App& root) {
+    const auto chosen = root.get_subcommands();
+    return chosen.empty() ? root : *chosen.front();
+}
+
+int reportParseError(const CLI::App& root, const CLI::ParseError& e) {
+    const CLI::App& where = selectedCommand(root);
+    const std::string me = &where == &root ? "ringalign: " : "ringalign " + where.get_name() + ": ";
+    std::vector<std::string> extras = where.remaining();
+    if (extras.empty()) extras = root.remaining();
+    std::string reason = e.what();
+    if (dynamic_cast<const CLI::ExtrasError*>(&e) && !extras.empty())
+        reason = (extras.front().rfind("-", 0) == 0 ? "unknown option " : "unexpected argument ") + extras.front();
+    else if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) && reason.find(':') != std::string::npos)
+        reason = reason.substr(0, reason.find(':')) + " needs a value";
+    std::cerr << me << reason << "\n\n" << (&where == &root ? root.help() : where.help("ringalign"));
+    return ringalign::cli::kExitUsage;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    using Command = int (*)(const std::vector<std::string>&);
-    const std::map<std::string, Command> commands{
-        {"spectrum", ringalign::cli::runSpectrum},
-        {"emulate", ringalign::cli::runEmulate}, {"ports", ringalign::cli::runPorts},
-        {"align", ringalign::cli::runAlign},
-        {"study", ringalign::cli::runStudy},
-        {"tables", ringalign::cli::runTables},
-    };
-    if (argc >= 2) {
-        const std::string first = argv[1];
-        if (first == "--help" || first == "-h" || first == "help") {
-            printUsage(std::cout);
-            return 0;
+    using namespace ringalign::cli;
+    CLI::App root("RingAlign aligns the resonances of series-coupled microring filters from the drop-port "
+                  "photodetector alone, on a probe station (controller board and tunable laser on serial "
+                  "ports) or on simulated chips.",
+                  "ringalign");
+    root.set_version_flag("--version", "ringalign " RINGALIGN_VERSION, "Print the version and exit");
+    root.require_subcommand(0, 1);
+    root.footer(std::string(kForms) + kExitCodesHelp);
+    GuiCommandLine gui;
+    addWindowOptions(root, gui);
+    std::map<const CLI::App*, CommandBody> bodies;
+    for (auto add : {addSpectrumCommand, addAlignCommand, addStudyCommand, addTablesCommand,
+                     addEmulateCommand, addPortsCommand}) {
+        const Command command = add(root);
+        bodies[command.parser] = command.run;
+    }
+    try {
+        root.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+        std::cout << root.help();  // the chosen subcommand's, if one was given
+        return kExitOk;
+    } catch (const CLI::CallForVersion& e) {
+        std::cout << e.what() << "\n";
+        return kExitOk;
+    } catch (const CLI::ParseError& e) {
+        return reportParseError(root, e);
+    }
+    if (gui.man) {
+        std::cout << manPage(root, RINGALIGN_VERSION);
+        return kExitOk;
+    }
+    const auto chosen = root.get_subcommands();
+    if (!chosen.empty()) {
+        if (gui.demo || gui.screenshotOption->count() || !gui.files.empty()) {
+            std::cerr << "ringalign: window options go without a command\n";
+            return kExitUsage;
         }
-        if (first == "--version") {
-            std::cout << "ringalign " RINGALIGN_VERSION "\n";
-            return 0;
-        }
-        auto it = commands.find(first);
-        if (it != commands.end()) return it->second(std::vector<std::string>(argv + 2, argv + argc));
-        if (first.rfind("--", 0) != 0) {
-            std::cerr << "ringalign: unknown command '" << first << "'\n";
-            printUsage(std::cerr);
-            return 2;
-        }
+        return bodies.at(chosen.front())();
     }
 #ifdef RINGALIGN_WITH_GUI
-    return runGui(argc, argv);
+    ringalign::ui::GuiLaunch launch;
+    launch.demo = gui.demo;
+    launch.screenshotPath = gui.screenshotPath;
+    launch.alignFirst = gui.alignOption->count() > 0;
+    launch.alignNm = gui.alignNm;
+    launch.files = gui.files;
+    return ringalign::ui::runGui(argv[0], launch);
 #else
-    std::cerr << "ringalign: built without the GUI\n";
-    printUsage(std::cerr);
-    return 2;
+    std::cerr << "ringalign: built without the window; give a command\n\n" << root.help();
+    return kExitUsage;
 #endif
 }

@@ -31,6 +31,12 @@ if(RINGALIGN_GUI)
   add_subdirectory(gui)
 endif()
 
+# The .deb and the files it ships (label packaging): needs the window, so only with the GUI.
+if(RINGALIGN_GUI)
+  add_test(NAME packaging.deb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check-deb.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(packaging.deb PROPERTIES LABELS packaging TIMEOUT 300)
+endif()
+
 add_subdirectory(bench)
 add_subdirectory(firmware)
 if(RINGALIGN_FUZZ)

@@ -1,11 +1,14 @@
-// The desktop application's entry point: `ringalign`, `ringalign --demo`,
-// `ringalign --screenshot FILE [--demo] [--align NM]`.
+// The desktop application: `ringalign [--demo] [FILE...]`,
+// `ringalign --screenshot OUT.png [--demo [--align NM] | FILE]`.
 #include <QApplication>
-#include <QCommandLineParser>
 #include <QElapsedTimer>
 #include <QEventLoop>
 #include <QTimer>
+#include <algorithm>
 #include <cstdio>
+#include <memory>
+
+#include "gui_main.hpp"
 
 #include "main_window.hpp"
 
@@ -26,10 +29,17 @@ bool waitFor(ringalign::ui::MainWindow& window, Signal signal, int timeoutMs) {
     return fired;
 }
 
-int takeScreenshot(ringalign::ui::MainWindow& window, const QString& path, bool demo, bool align, double alignNm) {
+// Renders the window to path: after connecting the demo die (and aligning,
+// if asked), or with a session loaded. Exit code as documented for --screenshot.
+int takeScreenshot(ringalign::ui::MainWindow& window, const ringalign::ui::GuiLaunch& launch) {
     window.resize(1500, 940);
     window.show();
-    if (demo) {
+    if (!launch.files.empty() && !window.openSession(QString::fromStdString(launch.files.front()))) {
+        std::fprintf(stderr, "ringalign: cannot open %s: %s\n", launch.files.front().c_str(),
+                     qPrintable(window.statusError()));
+        return 2;
+    }
+    if (launch.demo) {
         window.connectDemoDie("A");
         if (!waitFor(window, &ringalign::ui::MainWindow::spectrumShown, 30000)) {
             std::fprintf(stderr, "ringalign: the demo station did not come up: %s\n", qPrintable(window.statusError()));
@@ -37,8 +47,8 @@ int takeScreenshot(ringalign::ui::MainWindow& window, const QString& path, bool 
         }
     }
     bool aligned = true;
-    if (align) {
-        window.setTargetNm(alignNm);
+    if (launch.alignFirst) {
+        window.setTargetNm(launch.alignNm);
         QElapsedTimer clock;
         clock.start();
         QObject::connect(&window, &ringalign::ui::MainWindow::alignmentFinished, [&aligned](bool ok) { aligned = ok; });
@@ -50,6 +60,7 @@ int takeScreenshot(ringalign::ui::MainWindow& window, const QString& path, bool 
         std::fprintf(stderr, "ringalign: %s after %.1f s\n", aligned ? "aligned" : "not aligned", clock.elapsed() / 1000.0);
     }
     QApplication::processEvents();
+    const QString path = QString::fromStdString(launch.screenshotPath);
     if (!window.grab().save(path, "PNG")) {
         std::fprintf(stderr, "ringalign: cannot write the screenshot to %s\n", qPrintable(path));
         return 3;
@@ -60,47 +71,31 @@ int takeScreenshot(ringalign::ui::MainWindow& window, const QString& path, bool 
 
 }  // namespace
 
-int runGui(int argc, char** argv) {
+namespace ringalign::ui {
+
+int runGui(const char* program, const GuiLaunch& launch) {
+    static int argc = 1;  // QApplication keeps references to both
+    static char* argv[] = {const_cast<char*>(program), nullptr};
     QApplication app(argc, argv);
     QApplication::setOrganizationName("RingAlign");
     QApplication::setApplicationName("RingAlign");
     QApplication::setApplicationVersion(RINGALIGN_UI_VERSION);
     QApplication::setDesktopFileName("io.github.ringalign.RingAlign");
 
-    QCommandLineParser parser;
-    parser.setApplicationDescription("Automatic resonance alignment of high-order microring filters");
-    const QCommandLineOption demo("demo", "Open on the simulated demo wafer, ready to align.");
-    const QCommandLineOption screenshot("screenshot", "Render the window offscreen to a PNG and exit.", "FILE");
-    const QCommandLineOption alignOption("align", "With --screenshot --demo: align to NM first.", "NM");
-    parser.addOptions({demo, screenshot, alignOption});
-    parser.addHelpOption();
-    if (!parser.parse(QApplication::arguments())) {
-        std::fprintf(stderr, "ringalign: %s\n", qPrintable(parser.errorText()));
-        return 2;
+    if (!launch.screenshotPath.empty()) {
+        MainWindow window;
+        return takeScreenshot(window, launch);
     }
-    if (!parser.positionalArguments().isEmpty()) {
-        std::fprintf(stderr, "ringalign: unexpected argument '%s'\n", qPrintable(parser.positionalArguments().front()));
-        return 2;
+    // One window per file (a file manager may hand over several); errors show in each window's status.
+    std::vector<std::unique_ptr<MainWindow>> windows;
+    const size_t count = std::max<size_t>(1, launch.files.size());
+    for (size_t i = 0; i < count; ++i) {
+        windows.push_back(std::make_unique<MainWindow>());
+        windows.back()->show();
+        if (i < launch.files.size()) windows.back()->openSession(QString::fromStdString(launch.files[i]));
     }
-    double alignNm = 0;
-    if (parser.isSet(alignOption)) {
-        bool ok = false;
-        alignNm = parser.value(alignOption).toDouble(&ok);
-        if (!ok || alignNm < 1260 || alignNm > 1675) {
-            std::fprintf(stderr, "ringalign: --align: '%s' is not a wavelength in nm (1260-1675)\n",
-                         qPrintable(parser.value(alignOption)));
-            return 2;
-        }
-        if (!parser.isSet(screenshot) || !parser.isSet(demo)) {
-            std::fprintf(stderr, "ringalign: --align needs --screenshot FILE and --demo\n");
-            return 2;
-        }
-    }
-
-    ringalign::ui::MainWindow window;
-    if (parser.isSet(screenshot))
-        return takeScreenshot(window, parser.value(screenshot), parser.isSet(demo), parser.isSet(alignOption), alignNm);
-    window.show();
-    if (parser.isSet(demo)) window.connectDemoDie("A");
+    if (launch.demo) windows.front()->connectDemoDie("A");
     return app.exec();
 }
+
+}  // namespace ringalign::ui

@@ -66,9 +66,9 @@ TEST(AlignCommand, BadArgumentsExitTwo) {
                           R"("crosstalk":[[1,0],[0,1]],"dac_bits":8,"v_max":3})";
     const std::pair<std::string, std::string> cases[] = {
         {"align --sim --chip C", "--target"},
-        {"align --target 1550 --sim --chip Z", "'Z'"},
+        {"align --target 1550 --sim --chip Z", "Z not in"},
         {"align --target 1550 --sim --chip C --method gradient", "gradient"},
-        {"align --target 1550 --sim --chip C --seed 3", "one of"},
+        {"align --target 1550 --sim --chip C --seed 3", "excludes"},
         {"align --target 1550 --chip C", "--sim"},
         {"align --target abc --sim", "not a number"},
         {"align --target 1550 --sim --chip-file /nonexistent/chip.json", "cannot open"},

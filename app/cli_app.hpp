@@ -1,0 +1,75 @@
+#pragma once
+// The command line, defined once with CLI11: every subcommand, its options
+// (each help line gives the unit and the default), the exit codes. The same
+// definition parses, prints --help and writes the man page (cli_manpage.cpp),
+// so the three cannot drift apart.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "chip.hpp"
+
+namespace ringalign::cli {
+
+// A combination of options that parses but makes no sense (found after parsing).
+class UsageError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// A validator whose text stays out of --help (the option's type name already
+// says what it takes).
+inline CLI::Validator quiet(CLI::Validator validator) {
+    validator.description("");
+    return validator;
+}
+
+// Numbers with messages that say what is wrong: "'abc' is not a number",
+// "must be between 0 and 600000", "must be positive".
+CLI::Validator numberIn(double lowest, double highest);
+CLI::Validator positiveNumber();
+
+// The exit codes every command uses, and their help text.
+enum ExitCode { kExitOk = 0, kExitNotAligned = 1, kExitUsage = 2, kExitDeviceOrFile = 3 };
+extern const char* const kExitCodesHelp;
+
+using CommandBody = std::function<int()>;
+struct Command {
+    CLI::App* parser = nullptr;  // the subcommand, owned by the root
+    CommandBody run;             // runs it with the parsed options
+};
+
+// Each command file adds its subcommand to the root; the options are bound to
+// state the returned body owns.
+Command addSpectrumCommand(CLI::App& root);  // cli_spectrum.cpp
+Command addAlignCommand(CLI::App& root);     // cli_align.cpp
+Command addStudyCommand(CLI::App& root);     // cli_study.cpp
+Command addTablesCommand(CLI::App& root);    // cli_tables.cpp
+Command addEmulateCommand(CLI::App& root);   // cli_emulate.cpp
+Command addPortsCommand(CLI::App& root);     // cli_ports.cpp
+
+// Runs a command's body and turns its errors into the exit codes, printing
+// "ringalign <command>: <reason>": bad arguments or input file 2, a device or
+// file error 3.
+int runReportingErrors(const std::string& command, const CommandBody& body);
+
+// The simulated chip of align and emulate: a demo die, a random chip of a
+// design from a seed, or a chip file.
+struct ChipSourceOptions {
+    std::string die = "C";
+    std::uint64_t seed = 0;
+    std::string design = "paper5";
+    std::string chipFile;
+    CLI::Option* seedOption = nullptr;
+    CLI::Option* fileOption = nullptr;
+
+    void addTo(CLI::App& command, const std::string& group);
+    ChipSpec make() const;
+};
+
+// The roff man page of the whole command line.
+std::string manPage(const CLI::App& root, const std::string& version);
+
+}  // namespace ringalign::cli

@@ -1,0 +1,113 @@
+// The one mapping from errors to exit codes, and the options every simulator
+// command shares.
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include "alignment_run.hpp"  // FileError
+#include "cli_app.hpp"
+#include "error.hpp"
+#include "objective.hpp"  // DeviceError
+
+namespace ringalign::cli {
+
+const char* const kExitCodesHelp =
+    "Exit codes: 0 success; 1 not aligned (align); 2 bad arguments or a bad input file (reason on "
+    "standard error); 3 a device or file error.";
+
+int runReportingErrors(const std::string& command, const CommandBody& body) {
+    const std::string me = "ringalign " + command + ": ";
+    try {
+        return body();
+    } catch (const UsageError& e) {
+        std::cerr << me << e.what() << "\n(ringalign " << command << " --help lists the options)\n";
+        return kExitUsage;
+    } catch (const InputError& e) {
+        std::cerr << me << e.what() << "\n";
+        return kExitUsage;
+    } catch (const DeviceError& e) {
+        std::cerr << me << "device error: " << e.what() << "\n";
+        return kExitDeviceOrFile;
+    } catch (const FileError& e) {
+        std::cerr << me << "file error: " << e.what() << "\n";
+        return kExitDeviceOrFile;
+    }
+}
+
+namespace {
+
+// The number in text, or an error message in message.
+bool parseNumber(const std::string& text, double& value, std::string& message) {
+    errno = 0;
+    char* end = nullptr;
+    value = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(value)) {
+        message = "'" + text + "' is not a number";
+        return false;
+    }
+    return true;
+}
+
+std::string shortNumber(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
+
+}  // namespace
+
+CLI::Validator numberIn(double lowest, double highest) {
+    return CLI::Validator(
+        [lowest, highest](std::string& text) {
+            double v = 0;
+            std::string message;
+            if (!parseNumber(text, v, message)) return message;
+            if (v < lowest || v > highest)
+                return "must be between " + shortNumber(lowest) + " and " + shortNumber(highest);
+            return std::string();
+        },
+        "");
+}
+
+CLI::Validator positiveNumber() {
+    return CLI::Validator(
+        [](std::string& text) {
+            double v = 0;
+            std::string message;
+            if (!parseNumber(text, v, message)) return message;
+            return v > 0 ? std::string() : std::string("must be positive");
+        },
+        "");
+}
+
+void ChipSourceOptions::addTo(CLI::App& command, const std::string& group) {
+    auto* dieOption = command.add_option("--chip", die, "Demo die of the simulated wafer")
+                          ->check(quiet(CLI::IsMember({"A", "B", "C", "D"})))
+                          ->type_name("A|B|C|D")
+                          ->capture_default_str()
+                          ->group(group);
+    seedOption = command.add_option("--seed", seed, "Random chip of --design made from this seed")
+                     ->type_name("N")
+                     ->excludes(dieOption)
+                     ->group(group);
+    command.add_option("--design", design, "Design of the random chip: paper5, tworing or a design JSON file")
+        ->type_name("D")
+        ->capture_default_str()
+        ->needs(seedOption)
+        ->group(group);
+    fileOption = command.add_option("--chip-file", chipFile, "Chip JSON file (the 'chip' key of align --json)")
+                     ->type_name("FILE")
+                     ->excludes(dieOption)
+                     ->excludes(seedOption)
+                     ->group(group);
+}
+
+ChipSpec ChipSourceOptions::make() const {
+    if (fileOption && fileOption->count()) return chipFromJson(readTextFile(chipFile), chipFile);
+    if (seedOption && seedOption->count()) return randomChip(seed, loadDesign(design));
+    return demoDie(die);
+}
+
+}  // namespace ringalign::cli
