@@ -44,6 +44,7 @@ struct Command {
 // Each command file adds its subcommand to the root; the options are bound to
 // state the returned body owns.
 Command addSpectrumCommand(CLI::App& root);  // cli_spectrum.cpp
+Command addDesignCommand(CLI::App& root);    // cli_design.cpp
 Command addAlignCommand(CLI::App& root);     // cli_align.cpp
 Command addStudyCommand(CLI::App& root);     // cli_study.cpp
 Command addTablesCommand(CLI::App& root);    // cli_tables.cpp

@@ -14,7 +14,7 @@
 namespace ringalign::cli {
 
 const char* const kExitCodesHelp =
-    "Exit codes: 0 success; 1 not aligned (align); 2 bad arguments or a bad input file (reason on "
+    "Exit codes: 0 success; 1 not aligned (align) or a specification that cannot be met (design); 2 bad arguments or a bad input file (reason on "
     "standard error); 3 a device or file error.";
 
 int runReportingErrors(const std::string& command, const CommandBody& body) {

@@ -1,5 +1,7 @@
 // `ringalign study`: the paper's robustness study, for either method.
 #include <algorithm>
+#include <cstdio>
+#include <tuple>
 #include <iostream>
 #include <memory>
 #include <thread>
@@ -19,9 +21,41 @@ struct StudyCommandOptions {
     std::string mode = "ideal";
     int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     std::string design = "paper5";
+    CLI::Option* designOption = nullptr;
+    std::string designs;       // "random": a random design per trial
+    std::string rings = "2-12";  // their orders
     double targetNm = 1550.0;
     bool json = false;
 };
+
+// "N" or "A-B" (orders), within 1..16.
+std::pair<int, int> ringRange(const std::string& text) {
+    const auto dash = text.find('-');
+    try {
+        size_t used = 0;
+        const int low = std::stoi(text.substr(0, dash), &used);
+        if (used != (dash == std::string::npos ? text.size() : dash)) throw std::invalid_argument(text);
+        int high = low;
+        if (dash != std::string::npos) {
+            high = std::stoi(text.substr(dash + 1), &used);
+            if (used != text.size() - dash - 1) throw std::invalid_argument(text);
+        }
+        if (low >= 1 && high <= 16 && low <= high) return {low, high};
+    } catch (const std::logic_error&) {
+    }
+    throw UsageError("--rings: '" + text + "' is not an order or a range of orders within 1-16 (e.g. 2-12)");
+}
+
+void printGroups(const StudyResult& r) {
+    auto row = [](const std::string& label, const StudyFigures& f) {
+        std::printf("%-9s %7d %8.2f %% %9.0f %9.0f %9ld %11.1f\n", label.c_str(), f.trials, 100.0 * f.successRate,
+                    f.readsMedian, f.readsP95, f.readsMax, f.readsMedianPerRing);
+    };
+    std::printf("%-9s %7s %10s %9s %9s %9s %11s\n", "group", "trials", "success", "median", "p95", "max",
+                "median/N");
+    for (const auto& [rings, f] : r.byRings) row(std::to_string(rings) + " rings", f);
+    for (const auto& [response, f] : r.byResponse) row(response, f);
+}
 
 void printText(const StudyOptions& o, const StudyResult& r) {
     std::cout << "study: " << r.trials << " trials, method " << methodName(o.method) << ", "
@@ -31,6 +65,10 @@ void printText(const StudyOptions& o, const StudyResult& r) {
               << r.readsMax << "\n"
               << "phase error      median " << r.phaseErrorMedian << " rad, max " << r.phaseErrorMax << " rad\n"
               << "time             " << r.seconds << " s\n";
+    if (o.randomDesigns) {
+        std::cout << "\n";
+        printGroups(r);
+    }
 }
 
 int run(const StudyCommandOptions& c) {
@@ -41,6 +79,10 @@ int run(const StudyCommandOptions& c) {
     o.mode = studyModeFromName(c.mode);
     o.threads = c.threads;
     o.design = c.design;
+    if (c.designs == "random") {
+        o.randomDesigns = true;
+        std::tie(o.designRanges.minRings, o.designRanges.maxRings) = ringRange(c.rings);
+    }
     o.targetNm = c.targetNm;
     const StudyResult r = runStudy(o);
     if (c.json)
@@ -78,8 +120,18 @@ Command addStudyCommand(CLI::App& root) {
     c->add_option("--threads", o->threads, "Worker threads (default: the machine's cores)")
         ->type_name("T")
         ->check(numberIn(1, 1024));
-    c->add_option("--design", o->design, "paper5, tworing or a design JSON file")
-        ->type_name("D")
+    o->designOption = c->add_option("--design", o->design, "paper5, tworing or a design JSON file")
+                          ->type_name("D")
+                          ->capture_default_str();
+    auto* designs = c->add_option("--designs", o->designs,
+                                  "random: a random design per trial (order, Butterworth or Chebyshev, band, "
+                                  "ring length, loss), figures per order and for flat and rippled designs")
+                        ->check(quiet(CLI::IsMember({"random"})))
+                        ->type_name("random")
+                        ->excludes(o->designOption);
+    c->add_option("--rings", o->rings, "Orders of the random designs: N or A-B")
+        ->type_name("A-B")
+        ->needs(designs)
         ->capture_default_str();
     c->add_option("--target", o->targetNm, "Hardware mode's reference wavelength, nm")
         ->type_name("NM")
@@ -87,7 +139,7 @@ Command addStudyCommand(CLI::App& root) {
         ->capture_default_str();
     c->add_flag("--json", o->json,
                 "Print one JSON object: trials, success_rate, reads_median, reads_p95, reads_max, "
-                "phase_error_median, phase_error_max, seconds");
+                "phase_error_median, phase_error_max, seconds, by_rings and by_response (random designs)");
     c->footer(kExitCodesHelp);
     return {c, [o] { return runReportingErrors("study", [&] { return run(*o); }); }};
 }

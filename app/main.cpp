@@ -18,11 +18,14 @@ const char* const kForms =
     "  ringalign [--demo] [FILE...]                        the window (FILE: session files or journals)\n"
     "  ringalign --screenshot OUT.png [--demo [--align NM] | FILE]\n"
     "  ringalign spectrum [--design D] [--start NM --stop NM --points N] [--csv FILE] [--json]\n"
+    "  ringalign design --rings N --response butterworth|chebyshev [--ripple-db R] --bandwidth-nm B\n"
+    "                  (--fsr-nm F | --ring-length-um L) [--loss-db-per-cm X] [--output FILE] [--json]\n"
     "  ringalign align --target NM --sim [--chip A|B|C|D | --seed N [--design D] | --chip-file FILE]\n"
     "                  [--method fast|paper] [--session FILE] [--noise-seed N] [--voltage-limit V] [--json]\n"
     "  ringalign align --target NM --board PORT --laser PORT --laser-model M\n"
     "                  [--method fast|paper] [--session FILE] [--voltage-limit V] [--watchdog-ms MS] [--json]\n"
-    "  ringalign study --trials N --seed S --method fast|paper --mode ideal|hardware [--design D] [--target NM]\n"
+    "  ringalign study --trials N --seed S --method fast|paper --mode ideal|hardware\n"
+    "                  [--design D | --designs random [--rings 2-12]] [--target NM]\n"
     "                  [--threads T] [--json]\n"
     "  ringalign tables [--method fast|paper] [--repeats N] [--json]\n"
     "  ringalign emulate --board LINK --laser LINK [--laser-model M] [--chip ... | --seed N | --chip-file FILE]\n"
@@ -96,7 +99,7 @@ int main(int argc, char** argv) {
     GuiCommandLine gui;
     addWindowOptions(root, gui);
     std::map<const CLI::App*, CommandBody> bodies;
-    for (auto add : {addSpectrumCommand, addAlignCommand, addStudyCommand, addTablesCommand,
+    for (auto add : {addSpectrumCommand, addDesignCommand, addAlignCommand, addStudyCommand, addTablesCommand,
                      addEmulateCommand, addPortsCommand}) {
         const Command command = add(root);
         bodies[command.parser] = command.run;

@@ -14,7 +14,7 @@ using ringalign::test::runRingalign;
 
 namespace {
 
-const char* const kCommands[] = {"spectrum", "align", "study", "tables", "emulate", "ports"};
+const char* const kCommands[] = {"spectrum", "design", "align", "study", "tables", "emulate", "ports"};
 
 std::set<std::string> longOptions(const std::string& text) {
     std::set<std::string> found;
@@ -60,7 +60,7 @@ TEST(Help, TopLevelListsEveryCommandAndItsForms) {
     for (const std::string command : kCommands) EXPECT_NE(r.out.find("  " + command), std::string::npos) << command;
     EXPECT_NE(r.out.find("ringalign align --target NM --board PORT --laser PORT --laser-model M"), std::string::npos);
     EXPECT_NE(r.out.find("tables [--method fast|paper] [--repeats N]"), std::string::npos);
-    EXPECT_NE(r.out.find("[--design D] [--target NM]"), std::string::npos);
+    EXPECT_NE(r.out.find("[--design D | --designs random [--rings 2-12]] [--target NM]"), std::string::npos);
     EXPECT_NE(r.out.find("--screenshot"), std::string::npos);
 }
 
