@@ -252,7 +252,8 @@ ChipSpec randomChip(std::uint64_t seed, const FilterDesign& design) {
     // spans the paper's four dies and the design itself
     r.innerKappaScale = uniform(rng, 0.75, 1.05);
     r.outerKappaScale = uniform(rng, 0.97, 1.03);
-    r.lossDbPerCm = uniform(rng, 5.0, 22.0);
+    // the design's own loss, spread as the paper's dies were about paper5's 20 dB/cm (5-22)
+    r.lossDbPerCm = design.lossDbPerCm * uniform(rng, 0.25, 1.1);
     r.ngScale = uniform(rng, 0.995, 1.005);
     return makeChip("seed-" + std::to_string(seed), design, r, rng);
 }
