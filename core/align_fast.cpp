@@ -3,6 +3,7 @@
 // escape; each in its own core/fast_*.cpp), a hard attempt on hardware runs
 // again from other home powers, and alignFast() validates the options and
 // runs it all inside the shared RunScaffold.
+#include <cmath>
 #include <string>
 
 #include "error.hpp"
@@ -35,6 +36,8 @@ void FastRun::run(const std::vector<double>& startCodes) {
 
 void FastRun::attempt(const std::vector<double>& startCodes, double homeDriveFraction) {
     attemptBestCodes_.clear();
+    haveJointHessian_ = false;
+    flatPassband_ = false;
     std::vector<double> start = startCodes;
     start.resize(rings_, 0.0);
     // Heaters start at the home power: any phase is then within half a
@@ -73,6 +76,16 @@ void FastRun::attempt(const std::vector<double>& startCodes, double homeDriveFra
     }
 
     if (power_ && recentreEdges()) dropCycles(2, false);
+    // The centre and the differential optimum pull on each other slightly
+    // (docs/fast-method.md#centring): alternate until the centre stands.
+    for (int round = 0; flatPassband_ && opt_.centre.enabled && round < opt_.centre.rounds; ++round) {
+        if (std::fabs(centrePassband()) < opt_.cycles.convergedPhaseRad) break;
+        if (opt_.joint.maxSteps > 0) {
+            beginStage("joint-newton");
+            jointStage(true);
+            endStage();
+        }
+    }
 
     if (integer_) {
         beginStage("grid-polish");

@@ -21,6 +21,10 @@ struct InverseSinusoid {
     double bestPhaseRad() const;
     // Highest over lowest drop along this ring: how sharp the peak is.
     double contrast() const;
+    // Half the width, in phase, over which the drop stays above half its
+    // peak along this ring: the ring's loaded linewidth with the others where
+    // they are (pi when the drop never falls to half).
+    double halfWidthRad() const;
 };
 
 // Least squares in the drop itself (the detector's noise is additive on the

@@ -104,8 +104,37 @@ struct FastOptions {
         // larger where noise would swamp them.
         double probeKnownSlopeRad = 0.03;
         double probeUnknownSlopeRad = 0.15;
+        // Exact readings: at most this fraction of each ring's half-width at
+        // half drop (as its drop fit measured it), so narrow designs get narrow probes.
+        double probeFractionOfHalfWidth = 0.02;
         double maxStepRad = 0.6;  // largest Newton move of any ring, in phase
     } joint;
+
+    // Continuous settings, after the joint step (core/fast_centre.cpp): every
+    // ring moved by one phase until the drop reads the same on both band
+    // edges: the centre of a passband whose top is too flat to show it.
+    struct Centre {
+        bool enabled = true;
+        // Only on a flat passband: where the joint model's curvature along the
+        // common mode (per ring) is below this fraction of the rings' own.
+        double flatCommonCurvature = 0.05;
+        // The edge probes go where the drop is this fraction of the centre's
+        // (between low and high), starting a ring's half-width out and
+        // widened or narrowed by widthFactor, at most maxWidthSteps times.
+        double edgeDropLow = 0.2, edgeDropHigh = 0.8;
+        double widthFactor = 1.6;
+        int maxWidthSteps = 8;
+        double fallbackWidthRad = 0.3;  // when no drop fit measured a half-width
+        double firstShiftFraction = 0.05;  // of the width: the secant's first step
+        int maxSecantSteps = 6;
+        // The centred setting stands unless it reads this much lower
+        // (relative): off the ridge, the differential optimum lies a little
+        // elsewhere, and the joint step that follows finds it.
+        double flatTopTolerance = 0.01;
+        // Rounds of centring and a joint step, until the centre moves less
+        // than cycles.convergedPhaseRad.
+        int rounds = 3;
+    } centre;
 
     // Stage 4 (integer codes, core/fast_polish.cpp): single-code hill-climb
     // from the best reading; stops after a pass without improvement.

@@ -48,6 +48,7 @@ double FastRun::dropStep(int ring, bool wide) {
         fit = fitInverseSinusoid(theta, drop);
     }
     double setting;
+    if (fit.ok) halfWidthRad_[ring] = fit.halfWidthRad();
     if (fit.ok) {
         setting = chooseSetting(ring, fit.bestPhaseRad(), codes_[ring], [&](double t) { return fit.dropAt(t); });
     } else {

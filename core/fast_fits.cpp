@@ -30,6 +30,13 @@ double InverseSinusoid::contrast() const {
     return (a + r) / (a - r);
 }
 
+double InverseSinusoid::halfWidthRad() const {
+    // a - r cos(delta) = 2 (a - r): the inverse doubles
+    const double r = std::hypot(b, c);
+    if (!(r > 0)) return M_PI;
+    return std::acos(std::clamp(2.0 - a / r, -1.0, 1.0));
+}
+
 InverseSinusoid fitInverseSinusoid(const std::vector<double>& thetaRad, const std::vector<double>& drop) {
     InverseSinusoid fit;
     const int m = static_cast<int>(thetaRad.size());

@@ -19,6 +19,7 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
     // Linear law: the settings span one period. Power law: unknown until
     // the through pass (or the first drop cycle) has measured it.
     slopeRad_.assign(rings_, power_ ? 0.0 : kTwoPi);
+    halfWidthRad_.assign(rings_, 0.0);
     codes_ = obj_.codes();
     // The best reading of the attempt under way (the scaffold keeps the run's).
     scaffold_.setReadHook([this](const std::vector<double>& applied, const Reading& r) {
@@ -88,13 +89,21 @@ const Reading& FastRun::currentReading(bool measured) {
 
 // The drive of ring `ring` whose phase is `offsetRad` from the current one,
 // moved by whole periods into the range where possible.
-double FastRun::driveAtOffset(int ring, double offsetRad) const {
-    const double slope = slopeRad_[ring];
-    const double period = kTwoPi / slope;
-    double s = drive(codes_[ring]) + offsetRad / slope;
+double FastRun::wrappedDrive(int ring, double s) const {
+    const double period = kTwoPi / slopeRad_[ring];
     while (s > 1.0 && s - period >= 0.0) s -= period;
     while (s < 0.0 && s + period <= 1.0) s += period;
     return std::clamp(s, 0.0, 1.0);
+}
+
+double FastRun::settingAtOffset(int ring, double baseCode, double offsetRad) const {
+    const double s = drive(baseCode) + offsetRad / slopeRad_[ring];
+    return settingForDrive(power_ ? s : wrappedDrive(ring, s));
+}
+
+double FastRun::phaseBetween(int ring, double fromCode, double toCode) const {
+    const double phase = slopeRad_[ring] * (drive(toCode) - drive(fromCode));
+    return power_ ? phase : wrapPhase(phase);
 }
 
 // Reads ring `ring` at each requested setting (others held), skipping repeats.
@@ -148,15 +157,14 @@ void FastRun::setRingAndApply(int ring, double setting) {
 
 // The settings for a probe displaced by `offset` (phase) from `centre`: at
 // least one code on the integer grid, mirrored when beyond the range.
-std::vector<double> FastRun::probeSettings(const std::vector<double>& centre, const std::vector<double>& offset) const {
+std::vector<double> FastRun::probeSettings(const std::vector<double>& centre, const Eigen::VectorXd& offset) const {
     std::vector<double> request = centre;
     for (int i = 0; i < rings_; ++i) {
         if (offset[i] == 0) continue;
-        const double target = drive(centre[i]) + offset[i] / slopeRad_[i];
-        double c = settingForDrive(target);
+        double c = settingAtOffset(i, centre[i], offset[i]);
         if (integer_ && c == centre[i]) c += offset[i] > 0 ? 1 : -1;
         if (c > codeMax_ || c < 0) {
-            c = settingForDrive(drive(centre[i]) - offset[i] / slopeRad_[i]);
+            c = settingAtOffset(i, centre[i], -offset[i]);
             if (integer_ && c == centre[i]) c += offset[i] > 0 ? -1 : 1;
         }
         request[i] = std::clamp(c, 0.0, codeMax_);

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "alignment.hpp"
 #include "run_scaffold.hpp"
 
@@ -35,10 +37,14 @@ public:
     // stopping early once no ring moves by more than the convergence limit.
     void dropCycles(int cycles, bool firstWide);
     // Returns false when the quadratic model is unusable (no maximum, degenerate).
-    bool jointStage();
+    // keepModel: start from the last model's curvature (chord steps only).
+    bool jointStage(bool keepModel = false);
     void polish() { polishFrom(attemptBestCodes_, attemptBestReading_); }
     bool recentreEdges();
     void escapeEdges();
+    // Continuous settings: every ring moved by one phase to the passband's centre.
+    // Returns the common phase shift applied.
+    double centrePassband();
 
     // What the stages share, for tests and for each other.
     const std::vector<double>& codes() const { return codes_; }
@@ -95,7 +101,16 @@ private:
     Samples sweepLine(int ring, int first, int last, int step);
     // The drive of ring `ring` whose phase is `offsetRad` from the current one,
     // moved by whole periods into the range where possible.
-    double driveAtOffset(int ring, double offsetRad) const;
+    double driveAtOffset(int ring, double offsetRad) const { return wrappedDrive(ring, drive(codes_[ring]) + offsetRad / slopeRad_[ring]); }
+    // A drive moved by whole periods into [0, 1] where possible, then clamped.
+    double wrappedDrive(int ring, double s) const;
+    // The setting of ring `ring` whose phase is offsetRad from baseCode's:
+    // by whole periods into the range under the linear law (one period spans
+    // it), plainly under the power law (whose alias is a jump the neighbours feel).
+    double settingAtOffset(int ring, double baseCode, double offsetRad) const;
+    // The phase ring `ring` moves by from one setting to another (wrapped
+    // under the linear law, where the range is one period).
+    double phaseBetween(int ring, double fromCode, double toCode) const;
     // Reads ring `ring` at each requested setting (others held), skipping repeats.
     void sampleRing(int ring, const std::vector<double>& settings, Samples& samples);
     // The setting whose predicted value is highest (core/fast_run.cpp).
@@ -108,7 +123,7 @@ private:
     void setRingAndApply(int ring, double setting);
     // The settings for a probe displaced by `offset` (phase) from `centre`: at
     // least one code on the integer grid, mirrored when beyond the range.
-    std::vector<double> probeSettings(const std::vector<double>& centre, const std::vector<double>& offset) const;
+    std::vector<double> probeSettings(const std::vector<double>& centre, const Eigen::VectorXd& offset) const;
     // A ring whose slope is unknown borrows the others' (the heaters are nominally alike).
     double fallbackSlope() const;
 
@@ -118,6 +133,13 @@ private:
     CoarseDips coarseDips(int ring, int top, int coarseStep);
     // drop cycles: one ring; returns how far it moved (codes or phase)
     double dropStep(int ring, bool wide);
+    // joint step
+    std::vector<double> jointProbesRad() const;
+    bool jointMove(const Eigen::MatrixXd& hess, const Eigen::VectorXd& g, Eigen::VectorXd& move);
+    double tryJointMove(const std::vector<double>& centre, const Reading& here, const Eigen::MatrixXd& hess,
+                        const Eigen::VectorXd& g, Eigen::VectorXd move);
+    // centring: the settings with every ring moved by offsetRad from codes_
+    std::vector<double> commonShift(double offsetRad) const;
     // edges
     std::vector<double> aliasesAcrossEdges(double marginRad);
     // polish
@@ -143,6 +165,9 @@ private:
     bool integer_;
     bool power_ = false;
     std::vector<double> slopeRad_;  // phase per unit drive, per ring
+    // Each ring's half-width at half drop as its last drop fit measured it
+    // (0: not yet); the joint and centring stages scale their probes by it.
+    std::vector<double> halfWidthRad_;
     double homeSetting_ = 0;        // the through pass prefers settings near this
     std::vector<double> codes_;     // applied settings
     Reading current_;
@@ -152,6 +177,11 @@ private:
     std::vector<double> attemptBestCodes_;  // since the current attempt's start
     Reading attemptBestReading_;
     long readsAfterPass_ = 0;
+    // The joint model's curvature, kept for chord steps until the attempt ends.
+    Eigen::MatrixXd jointHessian_;
+    bool haveJointHessian_ = false;
+    // The joint model found the common mode flat: the centring stage is needed.
+    bool flatPassband_ = false;
     std::string stagePrefix_;
 };
 

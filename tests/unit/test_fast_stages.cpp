@@ -1,0 +1,162 @@
+// Each stage of the `fast` method alone (core/fast_run.hpp), on readings
+// whose answer is known: the exact filter in ideal mode, or a synthetic
+// drop peak on the integer grid. Whole runs: test_align_fast.cpp.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "error.hpp"
+#include "fast_run.hpp"
+#include "ideal_objective.hpp"
+
+using namespace ringalign;
+using namespace ringalign::fast_detail;
+
+namespace {
+
+// A stage run on its own: the scaffold and the run around one objective.
+struct StageBench {
+    AlignmentResult result;
+    RunScaffold scaffold;
+    FastRun run;
+    StageBench(Objective& objective, const FastOptions& options)
+        : scaffold(objective, result), run(objective, options, result, scaffold) {}
+};
+
+// Settings that put every ring of an ideal objective at the given phase.
+std::vector<double> settingsForPhases(const IdealObjective& objective, const std::vector<double>& start,
+                                      const std::vector<double>& phases) {
+    std::vector<double> s(start.size());
+    for (size_t i = 0; i < s.size(); ++i) {
+        double x = (phases[i] - start[i]) / (2 * M_PI);
+        s[i] = objective.codeMax() * (x - std::floor(x));
+    }
+    return s;
+}
+
+// Integer codes with one smooth drop peak at a known code per ring.
+class GridPeak : public Objective {
+public:
+    explicit GridPeak(std::vector<double> peak) : peak_(std::move(peak)), codes_(peak_.size(), 0.0) {}
+    int ringCount() const override { return static_cast<int>(peak_.size()); }
+    double codeMax() const override { return 255; }
+    bool integerCodes() const override { return true; }
+    void setCodes(const std::vector<double>& c) override {
+        for (size_t i = 0; i < c.size(); ++i) codes_[i] = std::clamp(std::round(c[i]), 0.0, 255.0);
+    }
+    std::vector<double> codes() const override { return codes_; }
+    Reading read() override {
+        checkAbort();
+        double e = 0;
+        for (size_t i = 0; i < peak_.size(); ++i) e += std::pow((codes_[i] - peak_[i]) / 20.0, 2);
+        const Reading r{std::exp(-e), 1.0 - std::exp(-e)};
+        recordRead(codes_, r);
+        return r;
+    }
+
+private:
+    std::vector<double> peak_, codes_;
+};
+
+}  // namespace
+
+TEST(FastStages, ThroughPassLiftsTheDropOutOfTheNoise) {
+    const FilterResponse response(loadDesign("paper5"));
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(-M_PI, M_PI);
+    int lifted = 0;
+    for (int trial = 0; trial < 20; ++trial) {
+        std::vector<double> start(5);
+        for (double& p : start) p = u(rng);
+        IdealObjective objective(response, start);
+        StageBench bench(objective, FastOptions{});
+        bench.run.throughPass();
+        // five readings per ring fix its through ratio exactly (plus the one it starts from)
+        EXPECT_LE(objective.readCount(), 6 * 5);
+        if (bench.run.currentReading(true).drop > 0.01 * objective.alignedDropPower()) ++lifted;
+    }
+    EXPECT_GE(lifted, 16);
+}
+
+TEST(FastStages, DropCyclesConvergeFromNearTheOptimum) {
+    const FilterResponse response(loadDesign("paper5"));
+    const std::vector<double> start = {0.4, -1.0, 2.0, 0.1, -2.5};
+    IdealObjective objective(response, start);
+    objective.setCodes(settingsForPhases(objective, start, {0.3, -0.2, 0.25, -0.3, 0.2}));
+    StageBench bench(objective, FastOptions{});
+    bench.run.applyCodes(objective.codes());
+    const double before = objective.phaseErrorRad();
+    bench.run.dropCycles(12, false);
+    EXPECT_LT(objective.phaseErrorRad(), 0.1 * before);
+}
+
+TEST(FastStages, JointStepTakesOutTheLastErrorInAFewReads) {
+    const FilterResponse response(loadDesign("paper5"));
+    const std::vector<double> start = {0.4, -1.0, 2.0, 0.1, -2.5};
+    IdealObjective objective(response, start);
+    objective.setCodes(settingsForPhases(objective, start, {0.03, -0.02, 0.025, -0.03, 0.02}));
+    StageBench bench(objective, FastOptions{});
+    bench.run.applyCodes(objective.codes());
+    const double before = objective.phaseErrorRad();
+    ASSERT_TRUE(bench.run.jointStage());
+    EXPECT_LT(objective.phaseErrorRad(), 0.15 * before);
+    // one full model (1 + 2N + N(N-1)/2 readings with exact ones) and two chord steps
+    EXPECT_LE(objective.readCount(), 1 + 10 + 10 + 3 * 3 + 2 * 10);
+}
+
+TEST(FastStages, CentringFindsACommonPhaseError) {
+    // every ring off by the same phase: the passband moved off the target
+    const FilterResponse response(loadDesign("paper5"));
+    const std::vector<double> start = {0.4, -1.0, 2.0, 0.1, -2.5};
+    IdealObjective objective(response, start);
+    objective.setCodes(settingsForPhases(objective, start, std::vector<double>(5, 0.05)));
+    StageBench bench(objective, FastOptions{});
+    bench.run.applyCodes(objective.codes());
+    const double shift = bench.run.centrePassband();
+    EXPECT_NEAR(shift, -0.05, 2e-3);
+    EXPECT_LT(objective.phaseErrorRad(), 5e-3);
+}
+
+TEST(FastStages, PolishClimbsToTheGridPeak) {
+    GridPeak objective({100, 37, 201});
+    objective.setCodes({96, 41, 198});
+    FastOptions options;
+    options.heater.law = FastOptions::HeaterLaw::Linear;
+    StageBench bench(objective, options);
+    bench.run.applyCodes(objective.codes());
+    bench.run.currentReading(true);
+    bench.run.polish();
+    EXPECT_EQ(bench.run.codes(), (std::vector<double>{100, 37, 201}));
+    EXPECT_EQ(objective.codes(), bench.run.codes());
+}
+
+TEST(FastStages, RecentringWaitsForAMeasuredSlope) {
+    // power law before any pass: a ring at the top code has no known alias
+    GridPeak objective({100, 100});
+    FastOptions options;
+    options.heater.law = FastOptions::HeaterLaw::Power;
+    StageBench bench(objective, options);
+    objective.setCodes({128, 255});
+    bench.run.applyCodes(objective.codes());
+    EXPECT_FALSE(bench.run.recentreEdges()) << "no slope measured yet: no alias known";
+}
+
+TEST(FastStages, OptionsOutOfRangeAreRejected) {
+    const FilterResponse response(loadDesign("paper5"));
+    IdealObjective objective(response, std::vector<double>(5, 0.0));
+    auto rejects = [&](auto change) {
+        FastOptions o;
+        change(o);
+        EXPECT_THROW(alignFast(objective, o), InputError);
+    };
+    rejects([](FastOptions& o) { o.through.homeDriveFraction = 1.5; });
+    rejects([](FastOptions& o) { o.through.samplesKnownSlope = 4; });
+    rejects([](FastOptions& o) { o.cycles.maxCycles = 0; });
+    rejects([](FastOptions& o) { o.cycles.probeOffsetKnownSlopeRad = 4.0; });
+    rejects([](FastOptions& o) { o.joint.probeUnknownSlopeRad = 0; });
+    rejects([](FastOptions& o) { o.retry.homeDriveFractions = {0.5, 1.2}; });
+    rejects([](FastOptions& o) { o.heater.maxFullScalePhaseRad = 1.0; });
+    EXPECT_THROW(alignFast(objective, FastOptions{}, {1.0, 2.0}), InputError);
+    EXPECT_EQ(objective.readCount(), 0);
+}
