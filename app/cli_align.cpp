@@ -89,10 +89,7 @@ Command addAlignCommand(CLI::App& root) {
         ->required()
         ->type_name("NM")
         ->check(positiveNumber());
-    c->add_option("--method", o->method, "Alignment method")
-        ->check(quiet(CLI::IsMember({"fast", "paper"})))
-        ->type_name("fast|paper")
-        ->capture_default_str();
+    addMethodOption(*c, o->method);
     c->add_option("--session", o->sessionPath,
                   "Session file to write (journaled to FILE.journal while the run goes on)")
         ->type_name("FILE");

@@ -31,6 +31,9 @@ inline CLI::Validator quiet(CLI::Validator validator) {
 CLI::Validator numberIn(double lowest, double highest);
 CLI::Validator positiveNumber();
 
+// --method fast|paper, bound to method (its default shown).
+CLI::Option* addMethodOption(CLI::App& command, std::string& method);
+
 // The exit codes every command uses, and their help text.
 enum ExitCode { kExitOk = 0, kExitNotAligned = 1, kExitUsage = 2, kExitDeviceOrFile = 3 };
 extern const char* const kExitCodesHelp;

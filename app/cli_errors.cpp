@@ -82,6 +82,13 @@ CLI::Validator positiveNumber() {
         "");
 }
 
+CLI::Option* addMethodOption(CLI::App& command, std::string& method) {
+    return command.add_option("--method", method, "Alignment method")
+        ->check(quiet(CLI::IsMember({"fast", "paper"})))
+        ->type_name("fast|paper")
+        ->capture_default_str();
+}
+
 void ChipSourceOptions::addTo(CLI::App& command, const std::string& group) {
     auto* dieOption = command.add_option("--chip", die, "Demo die of the simulated wafer")
                           ->check(quiet(CLI::IsMember({"A", "B", "C", "D"})))

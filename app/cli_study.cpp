@@ -107,10 +107,7 @@ Command addStudyCommand(CLI::App& root) {
     c->add_option("--seed", o->seed, "Seed of the study (results depend on it alone)")
         ->type_name("S")
         ->capture_default_str();
-    c->add_option("--method", o->method, "Alignment method")
-        ->check(quiet(CLI::IsMember({"fast", "paper"})))
-        ->type_name("fast|paper")
-        ->capture_default_str();
+    addMethodOption(*c, o->method);
     c->add_option("--mode", o->mode,
                   "ideal: phases set directly, no noise, success ||phi|| <= 0.02 rad; hardware: 8-bit heaters, "
                   "crosstalk, noise, success within 0.2 dB of the aligned drop")

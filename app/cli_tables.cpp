@@ -24,10 +24,7 @@ Command addTablesCommand(CLI::App& root) {
         "tables",
         "The paper's Tables I-III on the simulated demo wafer: dies A-D at 1547.6-1552.0 nm, repeated "
         "alignments of die C at 1550.6 nm, die B stepped across 1547.2-1549.3 nm");
-    c->add_option("--method", o->method, "Alignment method")
-        ->check(quiet(CLI::IsMember({"fast", "paper"})))
-        ->type_name("fast|paper")
-        ->capture_default_str();
+    addMethodOption(*c, o->method);
     c->add_option("--repeats", o->repeats, "Alignments of die C from the same start, with new detector noise each")
         ->type_name("N")
         ->check(numberIn(1, 100000))
