@@ -59,13 +59,20 @@ void writeDescription(std::ostringstream& page, const std::string& description) 
     }
 }
 
+// The forms listed in the root's footer, without their heading and the closing hint.
+std::string synopsis(const std::string& footer) {
+    const std::string heading = "Forms:\n";
+    const auto begin = footer.rfind(heading, 0) == 0 ? heading.size() : 0;
+    return footer.substr(begin, footer.find("'ringalign COMMAND") - begin);
+}
+
 }  // namespace
 
 std::string manPage(const CLI::App& root, const std::string& version) {
     std::ostringstream page;
     page << ".TH RINGALIGN 1 \"\" \"ringalign " << version << "\" \"User Commands\"\n"
          << ".SH NAME\nringalign \\- automatic resonance alignment of high\\-order microring filters\n"
-         << ".SH SYNOPSIS\n.nf\n" << roff(root.get_footer().substr(0, root.get_footer().find("'ringalign COMMAND")))
+         << ".SH SYNOPSIS\n.nf\n" << roff(synopsis(root.get_footer()))
          << ".fi\n.SH DESCRIPTION\n" << roff(root.get_description()) << "\n.PP\n"
          << "Without a command, ringalign opens its window.\n.SH OPTIONS\n";
     writeOptions(page, root);
