@@ -36,6 +36,7 @@ void FastRun::run(const std::vector<double>& startCodes) {
 
 void FastRun::attempt(const std::vector<double>& startCodes, double homeDriveFraction) {
     attemptBestCodes_.clear();
+    observations_.clear();
     haveJointHessian_ = false;
     flatPassband_ = false;
     std::vector<double> start = startCodes;
@@ -54,6 +55,17 @@ void FastRun::attempt(const std::vector<double>& startCodes, double homeDriveFra
     // Off only where the slope is known (the pass measures it on hardware).
     if (opt_.through.enabled || power_) throughPass();
     const long readsAtPassEnd = obj_.readCount();
+    if (model_ && modelStage()) {
+        // continuous settings: the model put every ring on resonance; on the
+        // grid the polish finds the best code around it
+        if (integer_) {
+            beginStage("grid-polish");
+            polishFrom(codes_, currentReading());
+            endStage();
+        }
+        readsAfterPass_ = obj_.readCount() - readsAtPassEnd;
+        return;
+    }
 
     beginStage("drop-cycles");
     const int beforeJoint = power_ ? opt_.joint.cyclesBeforeUnknownSlope : opt_.joint.cyclesBeforeKnownSlope;

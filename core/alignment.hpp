@@ -1,8 +1,10 @@
 #pragma once
 // The alignment methods. Each sees only an Objective (objective.hpp).
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "filter_design.hpp"
 #include "objective.hpp"
 
 namespace ringalign {
@@ -133,7 +135,7 @@ struct FastOptions {
         double flatTopTolerance = 0.01;
         // Rounds of centring and a joint step, until the centre moves less
         // than cycles.convergedPhaseRad.
-        int rounds = 3;
+        int rounds = 4;
     } centre;
 
     // Stage 4 (integer codes, core/fast_polish.cpp): single-code hill-climb
@@ -159,6 +161,25 @@ struct FastOptions {
         int afterReadsPerRing = 40;
         std::vector<double> homeDriveFractions = {0.2, 0.7};
     } retry;
+
+    // The model stage (core/fast_model_stage.cpp), right after the through
+    // pass: with the filter's design known, a fit of every ring's offset (and
+    // on hardware its heater slope, the detector gains and a few global chip
+    // parameters) to all readings so far, then a jump to the resonances it
+    // predicts, checked by one reading. Readings the design cannot explain
+    // (a wrong design) leave the other stages to do the work.
+    struct Model {
+        // The filter as designed, with as many rings as the objective; none: no model stage.
+        std::optional<FilterDesign> design;
+        // Fits from redrawn offsets when the first guess leaves readings unexplained.
+        int randomStarts = 24;
+        // Jumps whose reading disagrees with the prediction: each is added to
+        // the readings and fitted again, this many times in all.
+        int rounds = 4;
+        // Exact readings (ideal mode) are explained when the fit's RMS
+        // residual (log drop, through in transmission) is below this.
+        double exactRms = 1e-5;
+    } model;
 };
 
 struct AlignmentOptions {

@@ -44,6 +44,21 @@ void validateJoint(const FastOptions::JointStep& j) {
     require(j.maxStepRad > 0, "joint.maxStepRad must be positive");
 }
 
+void validateModel(const FastOptions::Model& m, int ringCount) {
+    if (m.design) {
+        require(m.design->ringCount() == ringCount, "model.design has " + std::to_string(m.design->ringCount()) +
+                                                        " rings, the objective " + std::to_string(ringCount));
+        try {
+            m.design->validate();
+        } catch (const InputError& e) {
+            require(false, std::string("model.design: ") + e.what());
+        }
+    }
+    require(m.randomStarts >= 0, "model.randomStarts must be zero or positive");
+    require(m.rounds >= 1, "model.rounds must be at least 1");
+    require(m.exactRms > 0, "model.exactRms must be positive");
+}
+
 }  // namespace
 
 void validateFastOptions(const FastOptions& o, int ringCount, const std::vector<double>& startCodes) {
@@ -62,6 +77,7 @@ void validateFastOptions(const FastOptions& o, int ringCount, const std::vector<
     require(o.retry.afterReadsPerRing >= 0, "retry.afterReadsPerRing must be zero or positive");
     for (double f : o.retry.homeDriveFractions)
         require(f > 0 && f < 1, "retry.homeDriveFractions must each be in (0, 1)");
+    validateModel(o.model, ringCount);
 }
 
 }  // namespace ringalign

@@ -21,12 +21,14 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
     slopeRad_.assign(rings_, power_ ? 0.0 : kTwoPi);
     halfWidthRad_.assign(rings_, 0.0);
     codes_ = obj_.codes();
+    if (options.model.design) model_.emplace(*options.model.design);
     // The best reading of the attempt under way (the scaffold keeps the run's).
     scaffold_.setReadHook([this](const std::vector<double>& applied, const Reading& r) {
         if (attemptBestCodes_.empty() || r.drop > attemptBestReading_.drop) {
             attemptBestReading_ = r;
             attemptBestCodes_ = applied;
         }
+        if (model_) observations_.push_back(observation(applied, r));
     });
 }
 

@@ -7,17 +7,20 @@
 //   joint step     core/fast_joint_step.cpp     jointStage()
 //   grid polish    core/fast_polish.cpp         polish()
 //   edges          core/fast_edges.cpp          recentreEdges(), escapeEdges()
+//   model          core/fast_model_stage.cpp    modelStage()
 //   retry          core/align_fast.cpp          run()
 // Shared moves (reading, sampling a ring, choosing a setting): core/fast_run.cpp.
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
 #include "alignment.hpp"
+#include "fast_model.hpp"
 #include "run_scaffold.hpp"
 
 namespace ringalign::fast_detail {
@@ -45,6 +48,11 @@ public:
     // Continuous settings: every ring moved by one phase to the passband's centre.
     // Returns the common phase shift applied.
     double centrePassband();
+    // With a design given (FastOptions::Model): fits the model to every
+    // reading of the attempt and jumps to the resonances it predicts. Returns
+    // false, with the settings as they were, when the readings disagree with
+    // every fit (the design is not this filter).
+    bool modelStage();
 
     // What the stages share, for tests and for each other.
     const std::vector<double>& codes() const { return codes_; }
@@ -142,6 +150,13 @@ private:
     std::vector<double> commonShift(double offsetRad) const;
     // edges
     std::vector<double> aliasesAcrossEdges(double marginRad);
+    // model stage
+    ModelFitConfig modelConfig() const;
+    ModelParameters modelStart() const;
+    // Settings that put every ring of the fitted model on resonance, within the range.
+    std::vector<double> resonanceSettings(const ModelParameters& p);
+    ModelObservation observation(const std::vector<double>& codes, const Reading& r) const;
+    bool modelAgrees(const ModelFit& fit, const Reading& predicted, const Reading& measured) const;
     // polish
     void polishFrom(std::vector<double> best, Reading bestReading);
     std::vector<double> commonStep(const std::vector<double>& codes, double sign) const;
@@ -183,6 +198,9 @@ private:
     // The joint model found the common mode flat: the centring stage is needed.
     bool flatPassband_ = false;
     std::string stagePrefix_;
+    // model stage: the design's model and every reading of the attempt
+    std::optional<FilterModel> model_;
+    std::vector<ModelObservation> observations_;
 };
 
 // The middle value (the upper of the two middle ones for an even count).

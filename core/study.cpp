@@ -46,11 +46,14 @@ std::uint64_t trialDesignSeed(std::uint64_t studySeed, int trial) {
 
 namespace {
 
-AlignmentOptions methodOptions(const StudyOptions& o) {
+// `design`: the trial's filter as designed, which `fast` models (its chip, on
+// hardware, differs from it as randomChip draws).
+AlignmentOptions methodOptions(const StudyOptions& o, const FilterDesign& design) {
     AlignmentOptions a;
     a.method = o.method;
     a.paper = o.paperOptionsGiven ? o.paper : o.mode == StudyMode::Ideal ? idealPaperOptions() : PaperOptions{};
     a.fast = o.fast;
+    if (!a.fast.model.design) a.fast.model.design = design;
     return a;
 }
 
@@ -60,7 +63,7 @@ StudyTrial idealTrial(const StudyOptions& o, const FilterResponse& response, int
     std::vector<double> start(response.ringCount());
     for (double& p : start) p = uniform(rng);
     IdealObjective objective(response, start);
-    const AlignmentResult r = align(objective, methodOptions(o));
+    const AlignmentResult r = align(objective, methodOptions(o, response.design()));
     StudyTrial t;
     t.reads = r.reads;
     t.stages = r.stages;
@@ -72,7 +75,7 @@ StudyTrial idealTrial(const StudyOptions& o, const FilterResponse& response, int
 StudyTrial hardwareTrial(const StudyOptions& o, const FilterDesign& design, int trial) {
     const std::uint64_t seed = trialSeed(o.seed, trial);
     ChipStation station(randomChip(seed, design), o.targetNm, seed ^ 0x5EEDULL);
-    const AlignmentResult r = align(station, methodOptions(o));
+    const AlignmentResult r = align(station, methodOptions(o, design));
     const SimulatedChip& chip = *station.simulatedChip();
     StudyTrial t;
     t.reads = r.reads;

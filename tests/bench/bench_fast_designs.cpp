@@ -3,7 +3,9 @@
 // reads (median, p95, median per ring against the goal of 25 N), then the
 // stage log of the first failures, so a stall can be traced to its stage.
 // Run by hand:
-//   build/tests/bench/bench_fast_designs [designs per order=20] [starts per design=10] [seed=1] [all|flat]
+//   build/tests/bench/bench_fast_designs [designs per order=20] [starts per design=10] [seed=1] [all|flat|rippled]
+//                                        [model|blind] [min rings=2] [max rings=12]
+// model: the method is given the design (FastOptions::Model), as a study gives it.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,21 +25,25 @@ int main(int argc, char** argv) {
     const int designs = argc > 1 ? std::atoi(argv[1]) : 20;
     const int starts = argc > 2 ? std::atoi(argv[2]) : 10;
     const std::uint64_t seed = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 1;
-    const bool flatOnly = argc > 4 && std::string(argv[4]) == "flat";
-    if (designs < 1 || starts < 1) {
-        std::fprintf(stderr, "usage: bench_fast_designs [designs>=1] [starts>=1] [seed] [all|flat]\n");
+    const std::string shape = argc > 4 ? argv[4] : "all";
+    const bool withModel = argc > 5 && std::string(argv[5]) == "model";
+    const int minRings = argc > 6 ? std::atoi(argv[6]) : 2, maxRings = argc > 7 ? std::atoi(argv[7]) : 12;
+    if (designs < 1 || starts < 1 || minRings < 2 || maxRings > 16 || minRings > maxRings) {
+        std::fprintf(stderr,
+                     "usage: bench_fast_designs [designs>=1] [starts>=1] [seed] [all|flat|rippled] [model|blind] "
+                     "[min rings] [max rings]\n");
         return 2;
     }
     int shown = 0;
     std::printf("rings  trials  success %%  reads median  p95  median/N\n");
-    for (int n = 2; n <= 12; ++n) {
+    for (int n = minRings; n <= maxRings; ++n) {
         std::vector<long> reads;
         int aligned = 0;
         for (int k = 0, drawn = 0; k < designs; ++drawn) {
             RandomDesignRanges ranges;
             ranges.minRings = ranges.maxRings = n;
             const RandomDesign rd = randomDesign(trialSeed(seed + 1000 * n, drawn), ranges);
-            if (flatOnly && !rd.flat) continue;
+            if ((shape == "flat" && !rd.flat) || (shape == "rippled" && rd.flat)) continue;
             ++k;
             const FilterResponse response(rd.design);
             std::mt19937_64 rng(trialSeed(seed, 7919 * n + drawn));
@@ -46,7 +52,9 @@ int main(int argc, char** argv) {
                 std::vector<double> start(n);
                 for (double& p : start) p = uniform(rng);
                 IdealObjective objective(response, start);
-                const AlignmentResult r = alignFast(objective, FastOptions{});
+                FastOptions options;
+                if (withModel) options.model.design = rd.design;
+                const AlignmentResult r = alignFast(objective, options);
                 reads.push_back(r.reads);
                 const double error = objective.phaseErrorRad();
                 if (error <= 0.02) {

@@ -1,0 +1,153 @@
+// The model stage of `fast` (core/fast_model*.{hpp,cpp}): the fit recovers
+// known offsets from an ideal objective's readings, the stage aligns random
+// designs in a few reads per ring, and a wrong design is caught and left to
+// the other stages.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "error.hpp"
+#include "fast_run.hpp"
+#include "ideal_objective.hpp"
+#include "filter_synthesis.hpp"
+#include "random_design.hpp"
+
+using namespace ringalign;
+using namespace ringalign::fast_detail;
+
+namespace {
+
+std::vector<double> randomPhases(std::mt19937_64& rng, int n) {
+    std::uniform_real_distribution<double> u(-M_PI, M_PI);
+    std::vector<double> p(n);
+    for (double& x : p) x = u(rng);
+    return p;
+}
+
+FilterDesign designOf(int rings, std::uint64_t seed) {
+    RandomDesignRanges r;
+    r.minRings = r.maxRings = rings;
+    return randomDesign(seed, r).design;
+}
+
+struct StageBench {
+    AlignmentResult result;
+    RunScaffold scaffold;
+    FastRun run;
+    StageBench(Objective& objective, const FastOptions& options)
+        : scaffold(objective, result), run(objective, options, result, scaffold) {}
+};
+
+// The through pass's readings of an ideal objective, as the model sees them.
+std::vector<ModelObservation> passReadings(IdealObjective& objective) {
+    std::vector<ModelObservation> obs;
+    objective.setReadObserver([&](const std::string&, const std::vector<double>& codes, const Reading& r) {
+        ModelObservation o;
+        for (double c : codes) o.drive.push_back(c / objective.codeMax());
+        o.reading = r;
+        obs.push_back(o);
+    });
+    StageBench bench(objective, FastOptions{});
+    bench.run.throughPass();
+    objective.setReadObserver(nullptr);
+    return obs;
+}
+
+}  // namespace
+
+class FastModelFit : public ::testing::TestWithParam<int> {};
+
+TEST_P(FastModelFit, RecoversKnownOffsetsFromTheThroughPassReadings) {
+    const int n = GetParam();
+    const FilterDesign design = designOf(n, 11 + n);
+    const FilterResponse response(design);
+    std::mt19937_64 rng(5 + n);
+    const std::vector<double> truth = randomPhases(rng, n);
+    IdealObjective objective(response, truth);
+    const std::vector<ModelObservation> obs = passReadings(objective);
+    ASSERT_GE(static_cast<int>(obs.size()), n + 1);
+
+    const FilterModel model(design);
+    ModelParameters start;
+    start.offsetRad = randomPhases(rng, n);  // nowhere near the answer
+    start.slopeRad.assign(n, 2 * M_PI);
+    ModelFitConfig config;
+    config.dropFloor = 1e-6 * response.alignedDropPower();
+    config.targetRms = 1e-7;
+    const ModelFit fit = fitFromStarts(model, obs, start, config, 24, 99);
+    EXPECT_LT(fit.rms, 1e-6);
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(wrapPhase(fit.parameters.offsetRad[i] - truth[i]), 0.0, 1e-5) << i;
+}
+
+INSTANTIATE_TEST_SUITE_P(Rings, FastModelFit, ::testing::Values(3, 6, 12));
+
+TEST(FastModel, StageAlignsRandomDesignsInAFewReadsPerRing) {
+    for (int n : {4, 9}) {
+        const FilterDesign design = designOf(n, 300 + n);
+        const FilterResponse response(design);
+        std::mt19937_64 rng(n);
+        for (int trial = 0; trial < 3; ++trial) {
+            IdealObjective objective(response, randomPhases(rng, n));
+            FastOptions options;
+            options.model.design = design;
+            const AlignmentResult r = alignFast(objective, options);
+            EXPECT_LT(objective.phaseErrorRad(), 1e-4) << n << " rings, trial " << trial;
+            EXPECT_LE(r.reads, 25 * n);
+            const bool modelled = std::any_of(r.stages.begin(), r.stages.end(),
+                                              [](const StageSummary& s) { return s.stage == "model"; });
+            EXPECT_TRUE(modelled);
+        }
+    }
+}
+
+TEST(FastModel, EvenOrderChebyshevAlignsAtZeroPhaseNotAtItsDropMaximum) {
+    DesignSpec spec;
+    spec.rings = 4;
+    spec.response = ResponseShape::Chebyshev;
+    spec.rippleDb = 0.3;
+    spec.bandwidth3dbNm = 0.8;
+    spec.fsrNm = 8.0;
+    const SynthesisResult s = synthesizeDesign(spec);
+    ASSERT_TRUE(s.met) << s.reason;
+    const FilterResponse response(s.design);
+    std::mt19937_64 rng(4);
+    IdealObjective objective(response, randomPhases(rng, 4));
+    FastOptions options;
+    options.model.design = s.design;
+    alignFast(objective, options);
+    EXPECT_LT(objective.phaseErrorRad(), 1e-4);
+}
+
+TEST(FastModel, AWrongDesignIsCaughtAndTheOtherStagesAlign) {
+    const FilterDesign truth = loadDesign("paper5");
+    FilterDesign wrong = truth;
+    for (size_t k = 1; k + 1 < wrong.kappa.size(); ++k) wrong.kappa[k] *= 0.6;  // not this filter
+    const FilterResponse response(truth);
+    std::mt19937_64 rng(8);
+    IdealObjective objective(response, randomPhases(rng, 5));
+    FastOptions options;
+    options.model.design = wrong;
+    options.model.rounds = 2;
+    StageBench bench(objective, options);
+    bench.run.throughPass();
+    const std::vector<double> passCodes = bench.run.codes();
+    EXPECT_FALSE(bench.run.modelStage());
+
+    IdealObjective again(response, randomPhases(rng, 5));
+    const AlignmentResult r = alignFast(again, options);
+    EXPECT_LT(again.phaseErrorRad(), 0.02) << "the stages after the model stage still align";
+    const bool cycled = std::any_of(r.stages.begin(), r.stages.end(),
+                                    [](const StageSummary& s) { return s.stage == "joint-newton"; });
+    EXPECT_TRUE(cycled);
+}
+
+TEST(FastModel, ADesignWithAnotherRingCountIsRejected) {
+    const FilterResponse response(loadDesign("paper5"));
+    IdealObjective objective(response, std::vector<double>(5, 0.0));
+    FastOptions options;
+    options.model.design = loadDesign("tworing");
+    EXPECT_THROW(alignFast(objective, options), InputError);
+    EXPECT_EQ(objective.readCount(), 0);
+}
