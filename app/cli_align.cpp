@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "alignment_run.hpp"
 #include "chip.hpp"
@@ -25,10 +26,22 @@ struct AlignOptions {
     bool json = false;
     bool sim = false;
     ChipSourceOptions chip;
+    bool noModel = false;
     std::uint64_t noiseSeed = 1;
     std::string boardPort, laserPort, laserModel;
     int watchdogMs = devices::HardwareStationOptions{}.watchdogMs;
 };
+
+// The filter's design as the engineer knows it, for fast's model stage: the
+// one given (--design), else what the simulated chip was made from (paper5 for
+// the demo wafer, the chip file's own); none on hardware without --design.
+std::optional<FilterDesign> modelDesign(const AlignOptions& o) {
+    if (o.noModel) return std::nullopt;
+    if (o.chip.designOption->count()) return loadDesign(o.chip.design);
+    if (!o.sim) return std::nullopt;
+    if (o.chip.fileOption->count()) return o.chip.make().design;
+    return loadDesign("paper5");  // the demo wafer's and a random chip's default design
+}
 
 // The one place a station is made from the options. --sim: a simulated chip
 // (demo die, random chip from a seed, or a chip file).
@@ -102,7 +115,14 @@ Command addAlignCommand(CLI::App& root) {
 
     const std::string sim = "Simulated station";
     auto* simFlag = c->add_flag("--sim", o->sim, "Align a simulated chip")->group(sim);
-    o->chip.addTo(*c, sim);
+    o->chip.addTo(*c, sim, false);
+    o->chip.designOption->description(
+        "The filter's design (paper5, tworing or a design JSON file): a random chip's with --seed, and on "
+        "any station the model fast fits its readings to (default: paper5 on the demo wafer, a chip file's "
+        "own; none on hardware)");
+    o->chip.designOption->group("Filter");
+    c->add_flag("--no-model", o->noModel, "fast without the design's model: tune from the readings alone")
+        ->group("Filter");
     c->add_option("--noise-seed", o->noiseSeed, "Seed of the simulated detector noise")
         ->type_name("N")
         ->capture_default_str()
@@ -136,6 +156,7 @@ Command addAlignCommand(CLI::App& root) {
                     AlignmentRunOptions options;
                     options.targetNm = o->targetNm;
                     options.alignment.method = methodFromName(o->method);
+                    options.alignment.fast.model.design = modelDesign(*o);
                     options.sessionPath = o->sessionPath;
                     std::unique_ptr<Station> station = makeStation(*o);
                     const AlignmentRun run = runAlignment(*station, options);

@@ -67,9 +67,12 @@ struct ChipSourceOptions {
     std::string design = "paper5";
     std::string chipFile;
     CLI::Option* seedOption = nullptr;
+    CLI::Option* designOption = nullptr;
     CLI::Option* fileOption = nullptr;
 
-    void addTo(CLI::App& command, const std::string& group);
+    // designNeedsSeed: --design only names the random chip's design (emulate);
+    // otherwise it is also the filter's design in general (align).
+    void addTo(CLI::App& command, const std::string& group, bool designNeedsSeed = true);
     ChipSpec make() const;
 };
 

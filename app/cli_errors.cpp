@@ -89,7 +89,7 @@ CLI::Option* addMethodOption(CLI::App& command, std::string& method) {
         ->capture_default_str();
 }
 
-void ChipSourceOptions::addTo(CLI::App& command, const std::string& group) {
+void ChipSourceOptions::addTo(CLI::App& command, const std::string& group, bool designNeedsSeed) {
     auto* dieOption = command.add_option("--chip", die, "Demo die of the simulated wafer")
                           ->check(quiet(CLI::IsMember({"A", "B", "C", "D"})))
                           ->type_name("A|B|C|D")
@@ -99,11 +99,11 @@ void ChipSourceOptions::addTo(CLI::App& command, const std::string& group) {
                      ->type_name("N")
                      ->excludes(dieOption)
                      ->group(group);
-    command.add_option("--design", design, "Design of the random chip: paper5, tworing or a design JSON file")
-        ->type_name("D")
-        ->capture_default_str()
-        ->needs(seedOption)
-        ->group(group);
+    designOption = command.add_option("--design", design, "Design of the random chip: paper5, tworing or a design JSON file")
+                       ->type_name("D")
+                       ->capture_default_str()
+                       ->group(group);
+    if (designNeedsSeed) designOption->needs(seedOption);
     fileOption = command.add_option("--chip-file", chipFile, "Chip JSON file (the 'chip' key of align --json)")
                      ->type_name("FILE")
                      ->excludes(dieOption)
