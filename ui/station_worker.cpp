@@ -127,8 +127,10 @@ void StationWorker::releaseStation(const QString& reason) {
 
 void StationWorker::connectSimulator(const QString& die, quint64 seed, int readPaceUs) {
     try {
-        ChipSpec spec = die.isEmpty() ? randomChip(seed, loadDesign("paper5")) : demoDie(die.toStdString());
+        const FilterDesign design = loadDesign("paper5");  // the demo wafer's too
+        ChipSpec spec = die.isEmpty() ? randomChip(seed, design) : demoDie(die.toStdString());
         readPaceUs_.store(readPaceUs);
+        modelDesign_ = design;
         attach(std::make_unique<ChipStation>(std::move(spec)),
                die.isEmpty() ? QString("Simulator: random chip, seed %1").arg(seed)
                              : QString("Simulator: demo wafer die %1").arg(die));
@@ -143,6 +145,7 @@ void StationWorker::connectHardware(const QString& boardPort, const QString& las
         emit failed("choose both a board port and a laser port");
         return;
     }
+    modelDesign_.reset();
     try {
         logLine(QString("Opening board %1 and %2 laser %3 (heater limit %4 V, watchdog %5)")
                     .arg(boardPort, laserModel, laserPort)
@@ -230,6 +233,7 @@ void StationWorker::align(double targetNm, const QString& method, const QString&
     qint64 returnedAtNs = -1;
     try {
         options.alignment.method = methodFromName(method.toStdString());
+        options.alignment.fast.model.design = modelDesign_;
         const AlignmentRun run = runAlignment(station, options);
         returnedAtNs = runClock_.nsecsElapsed();
         outcome.ok = run.success;

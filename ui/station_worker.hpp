@@ -9,9 +9,11 @@
 #include <QStringList>
 #include <atomic>
 #include <memory>
+#include <optional>
 
 #include "run_snapshot.hpp"
 #include "alignment_run.hpp"
+#include "filter_design.hpp"
 #include "station.hpp"
 #include "transport.hpp"  // TrafficLine
 
@@ -69,6 +71,9 @@ private:
 
     QMutex stationMutex_;              // guards station_ against requestAbort() from the GUI thread
     std::unique_ptr<Station> station_;
+    // The filter's design as designed, for fast's model stage: the simulated
+    // wafer's (paper5); none on hardware, whose design the window is not told.
+    std::optional<FilterDesign> modelDesign_;
     std::atomic<int> readPaceUs_{0};   // simulators: time one read takes, as on the board
     int snapshotIntervalMs_ = 33;
     // The run in progress (worker thread only).
