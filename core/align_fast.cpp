@@ -63,10 +63,13 @@ void FastRun::attempt(const std::vector<double>& startCodes, double homeDriveFra
             polishFrom(codes_, currentReading());
             endStage();
         }
-        readsAfterPass_ = obj_.readCount() - readsAtPassEnd;
-        return;
+        // Hardware: a polish that stalls well below the peak the model
+        // expects of this chip leaves the rest to the other stages.
+        if (!power_ || currentReading().drop >= opt_.model.hardwareAgreeFraction * modelPeakDrop_) {
+            readsAfterPass_ = obj_.readCount() - readsAtPassEnd;
+            return;
+        }
     }
-
     beginStage("drop-cycles");
     const int beforeJoint = power_ ? opt_.joint.cyclesBeforeUnknownSlope : opt_.joint.cyclesBeforeKnownSlope;
     dropCycles(opt_.joint.maxSteps > 0 ? std::min(beforeJoint, opt_.cycles.maxCycles) : opt_.cycles.maxCycles, true);

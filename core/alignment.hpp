@@ -179,6 +179,21 @@ struct FastOptions {
         // Exact readings (ideal mode) are explained when the fit's RMS
         // residual (log drop, through in transmission) is below this.
         double exactRms = 1e-5;
+        // Hardware (power law): also fit heater slopes, detector gains, the
+        // inner-coupling scale, the loss and a common neighbour crosstalk.
+        // Off by default: on random chips the fit is still too slow (seconds
+        // per run) and lands off the peak often enough that the other stages
+        // redo the work (docs/fast-method.md#model-stage).
+        bool onHardware = false;
+        // Hardware: the drop's floor in its log residual, as a fraction of
+        // the fitted aligned drop (about one reading's detector noise).
+        double noiseFloorFraction = 1e-2;
+        // Hardware: a jump stands when it reads at least this fraction of
+        // the drop the model predicts there (the polish finishes it).
+        double hardwareAgreeFraction = 0.5;
+        // Hardware: random starts per round after the first (which fits from the pass alone).
+        int hardwareRandomStarts = 6;
+        int hardwareIterations = 60;  // Levenberg-Marquardt iterations per fit
     } model;
 };
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <Eigen/Dense>
@@ -31,8 +32,10 @@ FilterModel::FilterModel(const FilterDesign& design) : design_(design) {}
 FilterDesign FilterModel::chipDesign(const ModelParameters& p) const {
     FilterDesign d = design_;
     const int n = d.ringCount();
-    for (int k = 1; k < n; ++k) d.kappa[k] = std::clamp(design_.kappa[k] * p.innerKappaScale, 1e-4, 0.9999);
-    d.lossDbPerCm = design_.lossDbPerCm * std::max(p.lossScale, 0.0);
+    // a wild step must not leave the physical range (kappa in (0, 1), loss >= 0)
+    const double scale = std::isfinite(p.innerKappaScale) ? p.innerKappaScale : 1.0;
+    for (int k = 1; k < n; ++k) d.kappa[k] = std::clamp(design_.kappa[k] * scale, 1e-4, 0.9999);
+    d.lossDbPerCm = design_.lossDbPerCm * (std::isfinite(p.lossScale) ? std::clamp(p.lossScale, 0.0, 100.0) : 1.0);
     return d;
 }
 
@@ -88,6 +91,15 @@ void solveGains(const std::vector<ModelObservation>& obs, const std::vector<doub
         }
         if (weight > 0) p.dropGain *= std::exp(logSum / weight);
     }
+}
+
+// Physical bounds: no negative loss or crosstalk, slopes the heaters can have.
+void project(ModelParameters& p, const ModelFitConfig& c) {
+    p.lossScale = std::max(p.lossScale, 0.0);
+    p.neighbourCrosstalk = std::max(p.neighbourCrosstalk, 0.0);
+    p.innerKappaScale = std::max(p.innerKappaScale, 1e-3);
+    if (c.maxSlopeRad > c.minSlopeRad)
+        for (double& k : p.slopeRad) k = std::clamp(k, c.minSlopeRad, c.maxSlopeRad);
 }
 
 // Offsets per ring tried by a scan, and scans over all rings: finer than
@@ -155,31 +167,40 @@ void FilterModel::residuals(const std::vector<ModelObservation>& obs, ModelParam
     for (size_t k = 0; k < m; ++k) residualPair(obs[k], p, c, drop[k], thru[k], &out[2 * k]);
 }
 
-// The columns of the offsets: ring j's phasor turned by h alone, without
-// another sine per reading.
-void FilterModel::offsetJacobian(const std::vector<ModelObservation>& obs, const ModelParameters& p,
-                                 const ModelFitConfig& c, const std::vector<double>& r, Eigen::MatrixXd& jac) const {
+// The columns of the offsets and slopes: the rings' phasors turned by a
+// small angle (to first order, without another sine per reading).
+int FilterModel::phaseJacobian(const std::vector<ModelObservation>& obs, const ModelParameters& p,
+                               const ModelFitConfig& c, const std::vector<double>& r, Eigen::MatrixXd& jac) const {
     const FilterResponse resp = response(p);
     const int n = ringCount();
-    std::vector<double> cs, sn;
+    std::vector<double> cs, sn, cc(n), ss(n);
     phasors(obs, p, n, cs, sn);
     constexpr double h = 1e-7;
-    const double ch = std::cos(h), sh = std::sin(h);
     double pair[2], drop, thru;
+    auto column = [&](size_t k, int col, const std::vector<std::pair<int, double>>& turns) {
+        std::copy(&cs[k * n], &cs[k * n] + n, cc.begin());
+        std::copy(&sn[k * n], &sn[k * n] + n, ss.begin());
+        for (const auto& [ring, angle] : turns) {
+            cc[ring] = cs[k * n + ring] - sn[k * n + ring] * angle;
+            ss[ring] = sn[k * n + ring] + cs[k * n + ring] * angle;
+        }
+        transmission(resp, cc.data(), ss.data(), drop, thru);
+        residualPair(obs[k], p, c, drop, thru, pair);
+        jac(2 * k, col) = (pair[0] - r[2 * k]) / h;
+        jac(2 * k + 1, col) = (pair[1] - r[2 * k + 1]) / h;
+    };
     for (size_t k = 0; k < obs.size(); ++k) {
-        double* cc = &cs[k * n];
-        double* ss = &sn[k * n];
-        for (int j = 0; j < n; ++j) {
-            const double c0 = cc[j], s0 = ss[j];
-            cc[j] = c0 * ch - s0 * sh;
-            ss[j] = s0 * ch + c0 * sh;
-            transmission(resp, cc, ss, drop, thru);
-            cc[j] = c0, ss[j] = s0;
-            residualPair(obs[k], p, c, drop, thru, pair);
-            jac(2 * k, j) = (pair[0] - r[2 * k]) / h;
-            jac(2 * k + 1, j) = (pair[1] - r[2 * k + 1]) / h;
+        for (int j = 0; j < n; ++j) column(k, j, {{j, h}});
+        if (!c.fitSlopes) continue;
+        for (int j = 0; j < n; ++j) {  // slope j turns ring j, and its neighbours by the crosstalk
+            const double own = h * obs[k].drive[j];
+            std::vector<std::pair<int, double>> turns = {{j, own}};
+            if (j > 0) turns.push_back({j - 1, p.neighbourCrosstalk * own});
+            if (j + 1 < n) turns.push_back({j + 1, p.neighbourCrosstalk * own});
+            column(k, n + j, turns);
         }
     }
+    return c.fitSlopes ? 2 * n : n;
 }
 
 ModelFit FilterModel::fit(const std::vector<ModelObservation>& obs, const ModelParameters& start,
@@ -195,9 +216,7 @@ ModelFit FilterModel::fit(const std::vector<ModelObservation>& obs, const ModelP
         std::vector<double*> x = freeParameters(p, c);
         const int q = static_cast<int>(x.size());
         Eigen::MatrixXd jac(r.size(), q);
-        const int offsets = ringCount();
-        offsetJacobian(obs, p, c, r, jac);
-        for (int j = offsets; j < q; ++j) {  // forward differences: the model is cheap
+        for (int j = phaseJacobian(obs, p, c, r, jac); j < q; ++j) {  // forward differences: the model is cheap
             const double saved = *x[j];
             const double h = 1e-7 * std::max(1.0, std::fabs(saved));
             *x[j] = saved + h;
@@ -216,9 +235,14 @@ ModelFit FilterModel::fit(const std::vector<ModelObservation>& obs, const ModelP
             Eigen::MatrixXd a = jtj;
             for (int j = 0; j < q; ++j) a(j, j) += lambda * (jtj(j, j) + 1e-12);
             const Eigen::VectorXd step = a.ldlt().solve(-jtr);
+            if (!step.allFinite()) {
+                lambda *= 4;
+                continue;
+            }
             ModelParameters trial = p;
             std::vector<double*> xt = freeParameters(trial, c);
             for (int j = 0; j < q; ++j) *xt[j] += step[j];
+            project(trial, c);
             residuals(obs, trial, c, rTrial);
             const double trialCost = meanSquare(rTrial);
             if (std::isfinite(trialCost) && trialCost < cost) {
@@ -241,7 +265,11 @@ ModelFit FilterModel::fit(const std::vector<ModelObservation>& obs, const ModelP
 }
 
 void scanOffsets(const FilterModel& model, const std::vector<ModelObservation>& obs, ModelParameters& p,
-                 const ModelFitConfig& config, int gridPoints, int sweeps) {
+                 const ModelFitConfig& config, int gridPoints, int sweeps, const SlopeGrid& slopes) {
+    if (config.fitGains) {  // the scan holds the gains: solve them for the start
+        std::vector<double> r;
+        model.residuals(obs, p, config, r);
+    }
     const FilterResponse response = model.response(p);
     const int n = model.ringCount();
     const size_t m = obs.size();
@@ -256,7 +284,6 @@ void scanOffsets(const FilterModel& model, const std::vector<ModelObservation>& 
     }
     using C = std::complex<double>;
     std::vector<C> dA(m), dB(m), nA(m), nB(m);
-    std::vector<double> cost(gridPoints);
     const double floorV = config.dropFloor;
     for (int sweep = 0; sweep < sweeps; ++sweep) {
         bool moved = false;
@@ -275,30 +302,42 @@ void scanOffsets(const FilterModel& model, const std::vector<ModelObservation>& 
                 dA[k] = 0.5 * (d1 + d2), dB[k] = 0.5 * (d1 - d2);
                 nA[k] = 0.5 * (n1 + n2), nB[k] = 0.5 * (n1 - n2);
             }
-            for (int g = 0; g < gridPoints; ++g) {
-                const double shift = 2 * M_PI * g / gridPoints;
-                double sum = 0;
-                for (size_t k = 0; k < m; ++k) {
-                    const C z = std::polar(1.0, -(phase[k * n + i] + shift));
-                    const double d2 = std::norm(dA[k] + dB[k] * z);
-                    const double drop = p.dropGain * response.dropNumerator() / d2;
-                    const double thru = p.thruGain * std::norm(nA[k] + nB[k] * z) / d2;
-                    const double rd = std::log((obs[k].reading.drop + floorV) / (drop + floorV));
-                    const double rt = (obs[k].reading.thru - thru) / config.thruScale;
-                    sum += rd * rd + rt * rt;
+            // candidates: (offset shift, slope) pairs; the slope grid only when asked
+            std::vector<double> slopeCandidates = {p.slopeRad[i]};
+            for (int q = 0; q < slopes.count; ++q)
+                slopeCandidates.push_back(slopes.minRad + (slopes.maxRad - slopes.minRad) * q / std::max(1, slopes.count - 1));
+            double bestCost = std::numeric_limits<double>::infinity(), bestShift = 0, bestSlope = p.slopeRad[i];
+            for (double slope : slopeCandidates) {
+                for (int g = 0; g < gridPoints; ++g) {
+                    const double shift = 2 * M_PI * g / gridPoints;
+                    double sum = 0;
+                    for (size_t k = 0; k < m && sum < bestCost; ++k) {
+                        const double turn = shift + (slope - p.slopeRad[i]) * obs[k].drive[i];
+                        const C z = std::polar(1.0, -(phase[k * n + i] + turn));
+                        const double d2 = std::norm(dA[k] + dB[k] * z);
+                        const double drop = p.dropGain * response.dropNumerator() / d2;
+                        const double thru = p.thruGain * std::norm(nA[k] + nB[k] * z) / d2;
+                        const double rd = std::log((obs[k].reading.drop + floorV) / (drop + floorV));
+                        const double rt = (obs[k].reading.thru - thru) / config.thruScale;
+                        sum += rd * rd + rt * rt;
+                    }
+                    // ties keep the current setting (the first candidate)
+                    if (sum < bestCost * (1 - 1e-12)) {
+                        bestCost = sum;
+                        bestShift = shift;
+                        bestSlope = slope;
+                    }
                 }
-                cost[g] = sum;
             }
-            const int best = static_cast<int>(std::min_element(cost.begin(), cost.end()) - cost.begin());
-            if (best == 0 || !(cost[best] < cost[0])) continue;
+            if (bestShift == 0 && bestSlope == p.slopeRad[i]) continue;
             moved = true;
-            const double shift = 2 * M_PI * best / gridPoints;
-            p.offsetRad[i] += shift;
+            p.offsetRad[i] += bestShift;
             for (size_t k = 0; k < m; ++k) {
-                phase[k * n + i] += shift;
+                phase[k * n + i] += bestShift + (bestSlope - p.slopeRad[i]) * obs[k].drive[i];
                 cs[k * n + i] = std::cos(phase[k * n + i]);
                 sn[k * n + i] = std::sin(phase[k * n + i]);
             }
+            p.slopeRad[i] = bestSlope;
         }
         if (!moved) break;
     }
@@ -306,13 +345,15 @@ void scanOffsets(const FilterModel& model, const std::vector<ModelObservation>& 
 
 ModelFit fitFromStarts(const FilterModel& model, const std::vector<ModelObservation>& obs,
                        const ModelParameters& start, const ModelFitConfig& config, int randomStarts,
-                       std::uint64_t seed) {
-    ModelFit best = model.fit(obs, start, config);
+                       std::uint64_t seed, const SlopeGrid& slopes) {
+    ModelParameters first = start;
+    if (slopes.count > 0) scanOffsets(model, obs, first, config, kScanPoints, kScanSweeps, slopes);
+    ModelFit best = model.fit(obs, first, config);
     // A scan of each ring's offset over its period (the others held) gets
     // out of the valleys where one ring sits on the wrong feature.
     if (best.rms > config.targetRms) {
         ModelParameters scanned = best.parameters;
-        scanOffsets(model, obs, scanned, config, kScanPoints, kScanSweeps);
+        scanOffsets(model, obs, scanned, config, kScanPoints, kScanSweeps, slopes);
         const ModelFit f = fitContinued(model, obs, scanned, config);
         if (f.rms < best.rms) best = f;
     }
@@ -326,7 +367,7 @@ ModelFit fitFromStarts(const FilterModel& model, const std::vector<ModelObservat
         const bool all = k % 2 == 1;
         for (double& o : p.offsetRad)
             if (all || redraw(rng)) o = phase(rng);
-        scanOffsets(model, obs, p, config, kScanPoints, kScanSweeps);
+        scanOffsets(model, obs, p, config, kScanPoints, kScanSweeps, slopes);
         const ModelFit f = fitContinued(model, obs, p, config);
         if (f.rms < best.rms) best = f;
     }

@@ -45,6 +45,9 @@ struct ModelFitConfig {
     // The through residual is divided by this (a reading's scale).
     double thruScale = 1.0;
     int maxIterations = 100;
+    // Bounds a step is projected onto: slopes within the heaters' specified
+    // range (0, 0: unbounded), crosstalk and loss not negative.
+    double minSlopeRad = 0, maxSlopeRad = 0;
     // Stop once the residual's RMS is below this (the readings are explained).
     double targetRms = 0.0;
 };
@@ -76,22 +79,31 @@ public:
 
 private:
     FilterDesign design_;
-    void offsetJacobian(const std::vector<ModelObservation>& observations, const ModelParameters& p,
-                        const ModelFitConfig& config, const std::vector<double>& residuals,
-                        Eigen::MatrixXd& jacobian) const;
+    // Fills the offset (and slope) columns; returns how many.
+    int phaseJacobian(const std::vector<ModelObservation>& observations, const ModelParameters& p,
+                      const ModelFitConfig& config, const std::vector<double>& residuals,
+                      Eigen::MatrixXd& jacobian) const;
     FilterDesign chipDesign(const ModelParameters& p) const;
 };
 
-// Each ring's offset in turn to the best of a grid over its period, the
-// others held, for up to `sweeps` sweeps over the rings.
+// Heater slopes a scan also tries (count 0: the slopes stay): evenly over the
+// range the heaters are specified for.
+struct SlopeGrid {
+    double minRad = 0, maxRad = 0;
+    int count = 0;
+};
+
+// Each ring's offset in turn to the best of a grid over its period (and its
+// slope to the best of the slope grid), the others held, for up to `sweeps`
+// sweeps over the rings.
 void scanOffsets(const FilterModel& model, const std::vector<ModelObservation>& observations, ModelParameters& p,
-                 const ModelFitConfig& config, int gridPoints, int sweeps);
+                 const ModelFitConfig& config, int gridPoints, int sweeps, const SlopeGrid& slopes = {});
 
 // The best of several fits: from `start`, from its scanned offsets, and from
 // starts with offsets redrawn at random (seeded) and scanned, stopping at the
 // first that explains the readings (config.targetRms).
 ModelFit fitFromStarts(const FilterModel& model, const std::vector<ModelObservation>& observations,
                        const ModelParameters& start, const ModelFitConfig& config, int randomStarts,
-                       std::uint64_t seed);
+                       std::uint64_t seed, const SlopeGrid& slopes = {});
 
 }  // namespace ringalign::fast_detail

@@ -1,12 +1,18 @@
 // The model stage of `fast` (docs/fast-method.md#model-stage): with the
 // design given, fit the model to every reading of the attempt, jump to the
 // resonances it predicts, and trust the jump only when its reading agrees.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "fast_run.hpp"
 #include "filter_response.hpp"
 
 namespace ringalign::fast_detail {
+
+// Slopes a hardware scan tries per ring: over the specified range 2 pi..6 pi
+// at full drive, steps of ~pi/12 there, finer than a dip's half-width.
+constexpr int kHardwareSlopeCandidates = 48;
 
 ModelObservation FastRun::observation(const std::vector<double>& codes, const Reading& r) const {
     ModelObservation o;
@@ -18,12 +24,29 @@ ModelObservation FastRun::observation(const std::vector<double>& codes, const Re
 
 ModelFitConfig FastRun::modelConfig() const {
     ModelFitConfig c;
-    const ModelParameters nominal = modelStart();
-    // Exact readings are transmissions: buried drops count down to a
-    // millionth of the design's peak, which still pins far rings.
-    c.dropFloor = 1e-6 * model_->alignedDrop(nominal);
-    c.thruScale = 1.0;
-    c.targetRms = 0.1 * opt_.model.exactRms;
+    if (!power_) {
+        // Exact readings are transmissions: buried drops count down to a
+        // millionth of the design's peak, which still pins far rings.
+        c.dropFloor = 1e-6 * model_->alignedDrop(modelStart());
+        c.thruScale = 1.0;
+        c.targetRms = 0.1 * opt_.model.exactRms;
+        return c;
+    }
+    // Hardware: a chip is not its design, and readings are volts through
+    // unknown gains. The drop's floor starts at the noise fraction of the
+    // strongest drop read (refined once the gain is fitted).
+    c.fitSlopes = c.fitInnerKappa = c.fitLoss = c.fitCrosstalk = c.fitGains = true;
+    double maxDrop = 0, maxThru = 0;
+    for (const ModelObservation& o : observations_) {
+        maxDrop = std::max(maxDrop, o.reading.drop);
+        maxThru = std::max(maxThru, o.reading.thru);
+    }
+    c.dropFloor = std::max(opt_.model.noiseFloorFraction * maxDrop, 1e-300);
+    c.thruScale = std::max(maxThru, 1e-300);
+    c.targetRms = 0;
+    c.maxIterations = opt_.model.hardwareIterations;
+    c.minSlopeRad = opt_.heater.minFullScalePhaseRad;
+    c.maxSlopeRad = opt_.heater.maxFullScalePhaseRad;
     return c;
 }
 
@@ -38,6 +61,7 @@ ModelParameters FastRun::modelStart() const {
 }
 
 std::vector<double> FastRun::resonanceSettings(const ModelParameters& p) {
+    if (power_) return resonanceCodes(p);
     std::vector<double> settings(rings_);
     for (int i = 0; i < rings_; ++i) {
         // the smallest drive whose phase is a whole number of periods
@@ -49,7 +73,30 @@ std::vector<double> FastRun::resonanceSettings(const ModelParameters& p) {
     return settings;
 }
 
+// Power law: each ring's own heater phase u_i must cancel its offset and
+// what its neighbours' heaters add, u_i = 2 pi m_i - theta_i - c (u_(i-1) +
+// u_(i+1)); the smallest non-negative branch per ring, by fixed-point steps
+// (c is a few per cent), then the nearest codes within the station's limit.
+std::vector<double> FastRun::resonanceCodes(const ModelParameters& p) {
+    std::vector<double> u(rings_, 0.0);
+    for (int step = 0; step < 8; ++step)
+        for (int i = 0; i < rings_; ++i) {
+            double neighbours = 0;
+            if (i > 0) neighbours += u[i - 1];
+            if (i + 1 < rings_) neighbours += u[i + 1];
+            double v = -p.offsetRad[i] - p.neighbourCrosstalk * neighbours;
+            u[i] = v - std::floor(v / kTwoPi) * kTwoPi;
+        }
+    std::vector<double> codes(rings_);
+    for (int i = 0; i < rings_; ++i)
+        codes[i] = std::clamp(settingForDrive(u[i] / p.slopeRad[i]), 0.0, topSetting(i));
+    return codes;
+}
+
 bool FastRun::modelAgrees(const ModelFit& fit, const Reading& predicted, const Reading& measured) const {
+    // Hardware: the model is the design, not the chip; a jump is right when
+    // it finds the drop near the peak the model predicts.
+    if (power_) return measured.drop >= opt_.model.hardwareAgreeFraction * predicted.drop;
     const ModelFitConfig c = modelConfig();
     const double dropError = std::log(measured.drop + c.dropFloor) - std::log(predicted.drop + c.dropFloor);
     const double thruError = (measured.thru - predicted.thru) / c.thruScale;
@@ -57,42 +104,79 @@ bool FastRun::modelAgrees(const ModelFit& fit, const Reading& predicted, const R
     return std::fabs(dropError) <= tolerance && std::fabs(thruError) <= tolerance;
 }
 
+// One round's fit. Ideal: the first guess, its scan, random starts until
+// the readings are explained. Hardware: the first round fits from the pass
+// alone, later ones add random starts; each fit is redone with the drop's
+// floor at the noise of the fitted peak.
+ModelFit FastRun::fitModel(const ModelParameters& start, int round) {
+    ModelFitConfig config = modelConfig();
+    const std::uint64_t seed = 0x5EED + 7919 * rings_ + round;
+    if (!power_) return fitFromStarts(*model_, observations_, start, config, opt_.model.randomStarts, seed);
+    const int starts = round == 0 ? 0 : opt_.model.hardwareRandomStarts;
+    // the pass measures a slope only where two dips show: scan them all
+    const SlopeGrid slopes{config.minSlopeRad, config.maxSlopeRad, kHardwareSlopeCandidates};
+    ModelFit fit = fitFromStarts(*model_, observations_, start, config, starts, seed, slopes);
+    ModelParameters p = fit.parameters;
+    config.dropFloor = opt_.model.noiseFloorFraction * p.dropGain * model_->alignedDrop(p);
+    return model_->fit(observations_, p, config);
+}
+
 bool FastRun::modelStage() {
     if (static_cast<int>(observations_.size()) < rings_ + 1) return false;  // too few readings to fit
-    if (power_) return false;  // hardware: not yet
+    if (power_ && !opt_.model.onHardware) return false;
     beginStage("model");
-    const std::vector<double> passCodes = codes_;
     const Reading passReading = currentReading();
-    const ModelFitConfig config = modelConfig();
     ModelParameters start = modelStart();
     for (int round = 0; round < opt_.model.rounds; ++round) {
-        const ModelFit fit = fitFromStarts(*model_, observations_, start, config, opt_.model.randomStarts,
-                                           0x5EED + 7919 * rings_ + round);
+        const ModelFit fit = fitModel(start, round);
         // A fit that leaves readings unexplained still jumps: its reading,
         // near where the resonances should be, is the most telling one to add.
         const std::vector<double> target = resonanceSettings(fit.parameters);
         std::vector<double> applied;
+        const double bestBefore = attemptBestReading_.drop;
         const Reading measured = readAt(target, &applied);
         const Reading predicted = model_->predict(fit.parameters, observation(applied, measured).drive);
-        if (fit.rms <= opt_.model.exactRms && modelAgrees(fit, predicted, measured)) {
+        // hardware: a jump below a drop already read cannot be the peak
+        const bool explained = power_ ? measured.drop > bestBefore : fit.rms <= opt_.model.exactRms;
+        if (explained && modelAgrees(fit, predicted, measured)) {
+            modelPeakDrop_ = fit.parameters.dropGain * model_->alignedDrop(fit.parameters);
             applyWithReading(applied, measured);
+            if (power_) refineJump(fit.parameters, round);
             endStage();
             return true;
         }
         // Not explained yet: more readings where the drop is strongest so
         // far, a drop cycle's over each ring's period (the pass's readings
         // may have left the far rings in the dark).
-        if (round + 1 < opt_.model.rounds) {
+        // (Hardware: the jumps alone; a wide cycle there costs eight readings per ring.)
+        if (!power_ && round + 1 < opt_.model.rounds) {
             applyWithReading(attemptBestCodes_, attemptBestReading_);
             dropCycles(1, true);
         }
         start = fit.parameters;
         for (int i = 0; i < rings_; ++i)  // the cycle moved the rings: where they are is the better guess
-            if (fit.rms > opt_.model.exactRms) start.offsetRad[i] = wrapPhase(-slopeRad_[i] * drive(codes_[i]));
+            if (!explained || power_) start.offsetRad[i] = wrapPhase(-slopeRad_[i] * drive(codes_[i]));
     }
-    applyWithReading(passCodes, passReading);
+    // the other stages go on from the strongest drop read
+    if (attemptBestReading_.drop > passReading.drop) applyWithReading(attemptBestCodes_, attemptBestReading_);
     endStage();
     return false;
+}
+
+// Hardware: the jump's reading, near the peak, tells the model most; fit
+// again with it and jump once more if that moves a ring; keep the better.
+void FastRun::refineJump(const ModelParameters& fitted, int round) {
+    const std::vector<double> here = codes_;
+    const Reading hereReading = currentReading();
+    const ModelFit fit = fitModel(fitted, round);
+    const std::vector<double> target = resonanceSettings(fit.parameters);
+    if (target == here) return;
+    std::vector<double> applied;
+    const Reading r = readAt(target, &applied);
+    if (r.drop > hereReading.drop)
+        applyWithReading(applied, r);
+    else
+        applyWithReading(here, hereReading);
 }
 
 }  // namespace ringalign::fast_detail

@@ -155,6 +155,9 @@ private:
     ModelParameters modelStart() const;
     // Settings that put every ring of the fitted model on resonance, within the range.
     std::vector<double> resonanceSettings(const ModelParameters& p);
+    std::vector<double> resonanceCodes(const ModelParameters& p);  // power law
+    ModelFit fitModel(const ModelParameters& start, int round);
+    void refineJump(const ModelParameters& fitted, int round);
     ModelObservation observation(const std::vector<double>& codes, const Reading& r) const;
     bool modelAgrees(const ModelFit& fit, const Reading& predicted, const Reading& measured) const;
     // polish
@@ -201,6 +204,7 @@ private:
     // model stage: the design's model and every reading of the attempt
     std::optional<FilterModel> model_;
     std::vector<ModelObservation> observations_;
+    double modelPeakDrop_ = 0;  // the fitted chip's aligned drop, in reading units
 };
 
 // The middle value (the upper of the two middle ones for an even count).
