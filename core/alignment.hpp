@@ -175,7 +175,7 @@ struct FastOptions {
         int randomStarts = 24;
         // Jumps whose reading disagrees with the prediction: each is added to
         // the readings and fitted again, this many times in all.
-        int rounds = 4;
+        int rounds = 6;
         // Exact readings (ideal mode) are explained when the fit's RMS
         // residual (log drop, through in transmission) is below this.
         double exactRms = 1e-5;

@@ -126,9 +126,15 @@ bool FastRun::modelStage() {
     if (power_ && !opt_.model.onHardware) return false;
     beginStage("model");
     const Reading passReading = currentReading();
-    ModelParameters start = modelStart();
+    ModelParameters start = modelStart(), previous = start;
     for (int round = 0; round < opt_.model.rounds; ++round) {
-        const ModelFit fit = fitModel(start, round);
+        ModelFit fit = fitModel(start, round);
+        // the last round's fit, with the new readings, may be nearer than the rings' positions
+        if (round > 0 && !power_ && fit.rms > opt_.model.exactRms) {
+            const ModelFit again = fitModel(previous, round + opt_.model.rounds);
+            if (again.rms < fit.rms) fit = again;
+        }
+        previous = fit.parameters;
         // A fit that leaves readings unexplained still jumps: its reading,
         // near where the resonances should be, is the most telling one to add.
         const std::vector<double> target = resonanceSettings(fit.parameters);
