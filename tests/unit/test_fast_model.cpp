@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "chip.hpp"
 #include "error.hpp"
 #include "fast_run.hpp"
 #include "ideal_objective.hpp"
@@ -150,4 +151,45 @@ TEST(FastModel, ADesignWithAnotherRingCountIsRejected) {
     options.model.design = loadDesign("tworing");
     EXPECT_THROW(alignFast(objective, options), InputError);
     EXPECT_EQ(objective.readCount(), 0);
+}
+
+TEST(FastModel, HardwareModelPredictsASimulatedChipOfKnownParameters) {
+    // a chip that differs from its design only as the model can say:
+    // inner couplings scaled alike, loss scaled, equal neighbour crosstalk
+    const FilterDesign design = loadDesign("paper5");
+    const int n = design.ringCount();
+    ChipSpec chip = randomChip(21, design);
+    chip.design = design;
+    for (int k = 1; k < n; ++k) chip.design.kappa[k] = design.kappa[k] * 0.85;
+    chip.design.lossDbPerCm = design.lossDbPerCm * 0.6;
+    chip.crosstalk = Eigen::MatrixXd::Identity(n, n);
+    for (int i = 0; i + 1 < n; ++i) chip.crosstalk(i, i + 1) = chip.crosstalk(i + 1, i) = 0.03;
+    const SimulatedChip sim(chip);
+
+    ModelParameters p;
+    const std::vector<double> base = sim.ringPhasesRad(1550.0, std::vector<double>(n, 0.0));
+    for (int i = 0; i < n; ++i) {
+        p.offsetRad.push_back(base[i]);
+        const double r = chip.vMax / chip.v2piV[i];
+        p.slopeRad.push_back(2 * M_PI * r * r);  // phase per unit drive (code / codeMax)^2
+    }
+    p.innerKappaScale = 0.85;
+    p.lossScale = 0.6;
+    p.neighbourCrosstalk = 0.03;
+    p.dropGain = chip.detector.dropVoltsPerTransmission();
+    p.thruGain = chip.detector.thruVoltsPerTransmission();
+    const FilterModel model(design);
+    std::mt19937_64 rng(2);
+    std::uniform_int_distribution<int> code(0, chip.codeMax());
+    for (int trial = 0; trial < 20; ++trial) {
+        std::vector<double> codes(n), drive(n);
+        for (int i = 0; i < n; ++i) {
+            codes[i] = code(rng);
+            drive[i] = std::pow(codes[i] / chip.codeMax(), 2);
+        }
+        const Reading expected = sim.idealReading(1550.0, codes);
+        const Reading predicted = model.predict(p, drive);
+        EXPECT_NEAR(predicted.drop, expected.drop, 1e-9 * sim.alignedDropReadingV());
+        EXPECT_NEAR(predicted.thru, expected.thru, 1e-9 * expected.thru + 1e-12);
+    }
 }
