@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "align_fast_detail.hpp"
 #include "fast_run.hpp"
 #include "filter_response.hpp"
 
@@ -13,6 +14,8 @@ namespace ringalign::fast_detail {
 // Slopes a hardware scan tries per ring: over the specified range 2 pi..6 pi
 // at full drive, steps of ~pi/12 there, finer than a dip's half-width.
 constexpr int kHardwareSlopeCandidates = 48;
+// Readings along one ring for its own slope fit: the pass's coarse sweep has ~32.
+constexpr size_t kMinSweepForSlope = 12;
 
 ModelObservation FastRun::observation(const std::vector<double>& codes, const Reading& r) const {
     ModelObservation o;
@@ -114,17 +117,53 @@ ModelFit FastRun::fitModel(const ModelParameters& start, int round) {
     if (!power_) return fitFromStarts(*model_, observations_, start, config, opt_.model.randomStarts, seed);
     const int starts = round == 0 ? 0 : opt_.model.hardwareRandomStarts;
     // the pass measures a slope only where two dips show: scan them all
-    const SlopeGrid slopes{config.minSlopeRad, config.maxSlopeRad, kHardwareSlopeCandidates};
+    const SlopeGrid slopes{config.minSlopeRad, config.maxSlopeRad, slopesSwept_ ? 0 : kHardwareSlopeCandidates};
     ModelFit fit = fitFromStarts(*model_, observations_, start, config, starts, seed, slopes);
     ModelParameters p = fit.parameters;
     config.dropFloor = opt_.model.noiseFloorFraction * p.dropGain * model_->alignedDrop(p);
     return model_->fit(observations_, p, config);
 }
 
+// Power law: each ring's slope from its own longest sweep among the readings
+// (the others held). The through along one ring is a ratio of sinusoids in
+// its phase, so a 1-D fit over the heater range finds the slope where the
+// pass's dip test saw no alias. Returns how many rings got one.
+int FastRun::sweptSlopes() {
+    int found = 0;
+    const size_t m = observations_.size();
+    for (int i = 0; i < rings_; ++i) {
+        size_t bestFirst = 0, bestLength = 0;
+        for (size_t a = 0; a < m;) {
+            size_t b = a + 1;
+            auto others = [&](size_t k) {
+                for (int j = 0; j < rings_; ++j)
+                    if (j != i && observations_[k].drive[j] != observations_[a].drive[j]) return false;
+                return observations_[k].drive[i] > observations_[k - 1].drive[i];
+            };
+            while (b < m && others(b)) ++b;
+            if (b - a > bestLength) bestFirst = a, bestLength = b - a;
+            a = b;
+        }
+        if (bestLength < kMinSweepForSlope) continue;
+        std::vector<double> driveOf, thru;
+        for (size_t k = bestFirst; k < bestFirst + bestLength; ++k) {
+            driveOf.push_back(observations_[k].drive[i]);
+            thru.push_back(observations_[k].reading.thru);
+        }
+        const SlopedSinusoidRatio fit = fitSinusoidRatioAndSlope(driveOf, thru, opt_.heater.minFullScalePhaseRad,
+                                                                 opt_.heater.maxFullScalePhaseRad);
+        if (!fit.ratio.ok) continue;
+        slopeRad_[i] = fit.slopeRad;
+        ++found;
+    }
+    return found;
+}
+
 bool FastRun::modelStage() {
     if (static_cast<int>(observations_.size()) < rings_ + 1) return false;  // too few readings to fit
     if (power_ && !opt_.model.onHardware) return false;
     beginStage("model");
+    if (power_) slopesSwept_ = sweptSlopes() == rings_;
     const Reading passReading = currentReading();
     ModelParameters start = modelStart(), previous = start;
     for (int round = 0; round < opt_.model.rounds; ++round) {

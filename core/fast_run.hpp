@@ -158,6 +158,7 @@ private:
     std::vector<double> resonanceCodes(const ModelParameters& p);  // power law
     ModelFit fitModel(const ModelParameters& start, int round);
     void refineJump(const ModelParameters& fitted, int round);
+    int sweptSlopes();
     ModelObservation observation(const std::vector<double>& codes, const Reading& r) const;
     bool modelAgrees(const ModelFit& fit, const Reading& predicted, const Reading& measured) const;
     // polish
@@ -204,7 +205,8 @@ private:
     // model stage: the design's model and every reading of the attempt
     std::optional<FilterModel> model_;
     std::vector<ModelObservation> observations_;
-    double modelPeakDrop_ = 0;  // the fitted chip's aligned drop, in reading units
+    double modelPeakDrop_ = 0;
+    bool slopesSwept_ = false;  // every ring's slope fitted from its own sweep  // the fitted chip's aligned drop, in reading units
 };
 
 // The middle value (the upper of the two middle ones for an even count).
