@@ -34,11 +34,12 @@ FilterDesign designOf(int rings, std::uint64_t seed) {
 }
 
 struct StageBench {
+    FastOptions options;  // a copy: FastRun keeps a reference, and callers pass temporaries
     AlignmentResult result;
     RunScaffold scaffold;
     FastRun run;
-    StageBench(Objective& objective, const FastOptions& options)
-        : scaffold(objective, result), run(objective, options, result, scaffold) {}
+    StageBench(Objective& objective, const FastOptions& givenOptions)
+        : options(givenOptions), scaffold(objective, result), run(objective, options, result, scaffold) {}
 };
 
 // The through pass's readings of an ideal objective, as the model sees them.

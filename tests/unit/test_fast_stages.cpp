@@ -17,11 +17,12 @@ namespace {
 
 // A stage run on its own: the scaffold and the run around one objective.
 struct StageBench {
+    FastOptions options;  // a copy: FastRun keeps a reference, and callers pass temporaries
     AlignmentResult result;
     RunScaffold scaffold;
     FastRun run;
-    StageBench(Objective& objective, const FastOptions& options)
-        : scaffold(objective, result), run(objective, options, result, scaffold) {}
+    StageBench(Objective& objective, const FastOptions& givenOptions)
+        : options(givenOptions), scaffold(objective, result), run(objective, options, result, scaffold) {}
 };
 
 // Settings that put every ring of an ideal objective at the given phase.
