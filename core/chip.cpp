@@ -207,7 +207,7 @@ ChipSpec makeChip(const std::string& name, const FilterDesign& base, const ChipR
     // Fabrication offsets: anywhere in the period, as the paper's dies.
     c.phaseOffsetRad.resize(n);
     for (double& p : c.phaseOffsetRad) p = uniform(rng, -M_PI, M_PI);
-    // Thermal crosstalk, "a little" (DESIGN.md): a neighbour's heater moves a
+    // Thermal crosstalk, a little (rings with isolation): a neighbour's heater moves a
     // ring by 2-5 % of what it does to its own ring, the next one over 0.2-1 %.
     c.crosstalk = Eigen::MatrixXd::Identity(n, n);
     for (int i = 0; i < n; ++i)

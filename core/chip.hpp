@@ -1,7 +1,7 @@
 #pragma once
-// The simulated chip of DESIGN.md ("The simulated station"): one model for the
-// simulator, the emulator and the tests. Plain data, exportable as JSON with
-// DESIGN.md's keys so anyone can recompute its response.
+// The simulated chip: one model for the simulator, the emulator and the tests.
+// Plain data, exportable as JSON with the chip-file keys of the README
+// ("ringalign align", simulator form) so anyone can recompute its response.
 #include <Eigen/Core>
 #include <cstdint>
 #include <random>
@@ -27,7 +27,7 @@ struct DetectorChain {
     double adcFullScaleV = 3.3;
     int samplesPerRead = 16;            // averaging
     // one sample's noise standard deviation, as a fraction of the aligned chip's
-    // peak drop reading (DESIGN.md default 0.1%)
+    // peak drop reading (default 0.1%)
     double noiseFraction = 0.001;
 
     // Photodiode volts at the TIA output per unit optical transmission of each port.

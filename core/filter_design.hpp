@@ -29,7 +29,7 @@ struct FilterDesign {
     void validate() const;
 };
 
-// Parses a design from JSON text (keys as DESIGN.md: kappa, ring_length_um,
+// Parses a design from JSON text (the README's design-file keys: kappa, ring_length_um,
 // neff, ng, lambda0_nm, loss_db_per_cm, optional name). Throws InputError.
 FilterDesign designFromJson(const std::string& jsonText, const std::string& origin = "design");
 std::string designToJson(const FilterDesign& design);

@@ -35,7 +35,7 @@ const std::vector<std::string>& laserModelNames() {
 }
 
 LaserLink laserLink(const std::string& modelName) {
-    // Terminators per DESIGN.md ("Serial hardware"): the Santecs CR, the 8164B LF.
+    // Terminators as the instruments' manuals give them: the Santecs CR, the 8164B LF.
     // Baud: the TSL-550 runs at 9600; the SCPI models are opened at 9600 too,
     // their serial setting is the user's to match.
     LaserLink link;

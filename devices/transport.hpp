@@ -1,7 +1,7 @@
 #pragma once
 // A byte link to an instrument: a real serial port (libserialport) or a
-// pseudo-terminal (termios fd; the emulator and the tests). See DESIGN.md,
-// "Serial hardware": libserialport cannot open ptys.
+// pseudo-terminal (termios fd; the emulator and the tests): libserialport
+// cannot open ptys (no modem-control ioctls), hence two back ends.
 #include <chrono>
 #include <functional>
 #include <memory>

@@ -41,7 +41,7 @@ protected:
     long readSome(char* buffer, size_t size) override {
         const int n = sp_nonblocking_read(port_, buffer, size);
         if (n < 0) errno = EIO;
-        return n;  // 0 after poll() reported readable: the device is gone (DESIGN.md)
+        return n;  // 0 after poll() reported readable: the device is gone (an unplugged port reads 0 bytes)
     }
     long writeSome(const char* buffer, size_t size) override {
         const int n = sp_nonblocking_write(port_, buffer, size);

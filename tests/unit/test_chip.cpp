@@ -200,7 +200,7 @@ TEST(Chip, NoiseIsOneThousandthOfTheAlignedPeakPerSample) {
 }
 
 TEST(Chip, RandomDetuningBuriesTheDropInNoise) {
-    // DESIGN.md: uniform random phases put the drop at the reference ~55 dB
+    // Uniform random phases put the drop at the reference ~55 dB
     // below the aligned peak (median); the best point of a whole one-ring
     // sweep ~43 dB below, under one read's noise.
     const FilterResponse response(paper5());

@@ -126,7 +126,7 @@ TEST(FilterModel, PaperDesignFigures) {
     EXPECT_NEAR(m.bw1dbNm, 0.174, 0.003);
     EXPECT_NEAR(m.bw3dbNm, 0.248, 0.003);
     EXPECT_NEAR(m.fsrNm, 2.47, 0.03);
-    EXPECT_NEAR(m.centerNm, 1550.24, 0.3);  // neff to three decimals: see DESIGN.md
+    EXPECT_NEAR(m.centerNm, 1550.24, 0.3);  // neff given to three decimals places the centre only to ~0.2 nm
     EXPECT_NEAR(m.insertionLossDb, -5.36, 0.3);
     EXPECT_LT(m.rippleDb, 1.0);
     EXPECT_GT(m.thruExtinctionDb, 10.0);
