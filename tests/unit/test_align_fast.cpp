@@ -8,6 +8,7 @@
 
 #include "align_fast_detail.hpp"
 #include "alignment.hpp"
+#include "fast_test_support.hpp"
 #include "alignment_run.hpp"
 #include "chip.hpp"
 #include "chip_station.hpp"
@@ -16,15 +17,11 @@
 
 using namespace ringalign;
 using namespace ringalign::fast_detail;
+using ringalign::test::randomPhases;
+using ringalign::test::StageBench;
 
 namespace {
 
-std::vector<double> randomPhases(std::mt19937_64& rng, int n) {
-    std::uniform_real_distribution<double> u(-M_PI, M_PI);
-    std::vector<double> p(n);
-    for (double& x : p) x = u(rng);
-    return p;
-}
 
 // Forwards to a station and records every setting a method asks for, before
 // the station clamps it.

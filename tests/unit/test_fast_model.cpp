@@ -15,17 +15,15 @@
 #include "filter_synthesis.hpp"
 #include "random_design.hpp"
 
+#include "fast_test_support.hpp"
+
 using namespace ringalign;
 using namespace ringalign::fast_detail;
+using ringalign::test::randomPhases;
+using ringalign::test::StageBench;
 
 namespace {
 
-std::vector<double> randomPhases(std::mt19937_64& rng, int n) {
-    std::uniform_real_distribution<double> u(-M_PI, M_PI);
-    std::vector<double> p(n);
-    for (double& x : p) x = u(rng);
-    return p;
-}
 
 FilterDesign designOf(int rings, std::uint64_t seed) {
     RandomDesignRanges r;
@@ -33,14 +31,6 @@ FilterDesign designOf(int rings, std::uint64_t seed) {
     return randomDesign(seed, r).design;
 }
 
-struct StageBench {
-    FastOptions options;  // a copy: FastRun keeps a reference, and callers pass temporaries
-    AlignmentResult result;
-    RunScaffold scaffold;
-    FastRun run;
-    StageBench(Objective& objective, const FastOptions& givenOptions)
-        : options(givenOptions), scaffold(objective, result), run(objective, options, result, scaffold) {}
-};
 
 // The through pass's readings of an ideal objective, as the model sees them.
 std::vector<ModelObservation> passReadings(IdealObjective& objective) {

@@ -10,20 +10,15 @@
 #include "fast_run.hpp"
 #include "ideal_objective.hpp"
 
+#include "fast_test_support.hpp"
+
 using namespace ringalign;
 using namespace ringalign::fast_detail;
+using ringalign::test::randomPhases;
+using ringalign::test::StageBench;
 
 namespace {
 
-// A stage run on its own: the scaffold and the run around one objective.
-struct StageBench {
-    FastOptions options;  // a copy: FastRun keeps a reference, and callers pass temporaries
-    AlignmentResult result;
-    RunScaffold scaffold;
-    FastRun run;
-    StageBench(Objective& objective, const FastOptions& givenOptions)
-        : options(givenOptions), scaffold(objective, result), run(objective, options, result, scaffold) {}
-};
 
 // Settings that put every ring of an ideal objective at the given phase.
 std::vector<double> settingsForPhases(const IdealObjective& objective, const std::vector<double>& start,
