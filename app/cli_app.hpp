@@ -5,11 +5,14 @@
 // so the three cannot drift apart.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "chip.hpp"
+#include "drift.hpp"
+#include "station.hpp"
 
 namespace ringalign::cli {
 
@@ -53,6 +56,7 @@ Command addStudyCommand(CLI::App& root);     // cli_study.cpp
 Command addTablesCommand(CLI::App& root);    // cli_tables.cpp
 Command addEmulateCommand(CLI::App& root);   // cli_emulate.cpp
 Command addPortsCommand(CLI::App& root);     // cli_ports.cpp
+Command addHoldCommand(CLI::App& root);      // cli_hold.cpp
 
 // Runs a command's body and turns its errors into the exit codes, printing
 // "ringalign <command>: <reason>": bad arguments or input file 2, a device or
@@ -75,6 +79,40 @@ struct ChipSourceOptions {
     void addTo(CLI::App& command, const std::string& group, bool designNeedsSeed = true);
     ChipSpec make() const;
 };
+
+// --drift PROFILE and --laser-drift NM_PER_S (align --sim, emulate, hold):
+// the simulated chip's temperature and the laser against time.
+struct DriftOptions {
+    std::string profile;
+    double laserNmPerS = 0;
+    std::uint64_t seed = 1;
+    void addTo(CLI::App& command, const std::string& group);
+    DriftProfile make() const;
+};
+
+// --read-time-us T: how long one simulated read takes (align --sim, hold --sim).
+CLI::Option* addReadTimeOption(CLI::App& command, double& readTimeUs, const std::string& group);
+
+// The station of align and hold: a simulated chip (--sim, its chip options,
+// noise, drift, read time) or real instruments (--board, --laser,
+// --laser-model, --watchdog-ms), and the heater limit (cli_station.cpp).
+struct StationOptions {
+    bool sim = false;
+    ChipSourceOptions chip;
+    std::uint64_t noiseSeed = 1;
+    DriftOptions drift;
+    double readTimeUs = 300;
+    double voltageLimitV = 0;
+    CLI::Option* voltageLimitOption = nullptr;
+    std::string boardPort, laserPort, laserModel;
+    int watchdogMs = 10000;
+    CLI::Option* simFlag = nullptr;
+
+    // Adds the options in groups `sim` and `hw` (and --voltage-limit ungrouped).
+    void addTo(CLI::App& command, const std::string& sim, const std::string& hw);
+};
+// UsageError when neither station (or half of the hardware one) is given.
+std::unique_ptr<Station> makeStation(const StationOptions& options, double targetNm);
 
 // The roff man page of the whole command line.
 std::string manPage(const CLI::App& root, const std::string& version);

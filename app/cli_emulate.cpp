@@ -26,6 +26,7 @@ struct EmulateOptions {
     std::string laserModel = "santec-tsl570";
     ChipSourceOptions chip;
     std::uint64_t noiseSeed = 1;
+    DriftOptions drift;
     double voltageLimitV = 0;
     CLI::Option* voltageLimitOption = nullptr;
     double latencyMs = 0;
@@ -45,6 +46,8 @@ devices::EmulatorOptions emulatorOptions(const EmulateOptions& e) {
         o.chip.voltageLimitV = e.voltageLimitV;
     }
     o.noiseSeed = e.noiseSeed;
+    o.drift = e.drift.make();
+    o.driftSeed = e.drift.seed;
     o.laserModel = e.laserModel;
     o.boardLink = e.boardLink;
     o.laserLink = e.laserLink;
@@ -116,6 +119,7 @@ Command addEmulateCommand(CLI::App& root) {
     o->chip.addTo(*c, "Chip");
     c->add_option("--noise-seed", o->noiseSeed, "Seed of the detector noise")
         ->type_name("N")->capture_default_str()->group("Chip");
+    o->drift.addTo(*c, "Chip");
     o->voltageLimitOption = c->add_option("--voltage-limit", o->voltageLimitV,
                                           "The board's heater limit, V (default: the DAC's full scale)")
                                 ->type_name("V")

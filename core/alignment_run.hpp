@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "alignment.hpp"
+#include "error.hpp"
 #include "metrics.hpp"
 #include "station.hpp"
 
@@ -22,6 +23,11 @@ class FileError : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
 };
+
+// Runs a session write; the session layer reports failures as InputError,
+// which to the caller are file errors.
+template <class Write>
+void sessionFileWrite(Write&& write);
 
 // What the GUI sees after every read (called in the thread that runs the alignment).
 struct AlignmentProgress {
@@ -76,5 +82,14 @@ nlohmann::json alignmentParametersJson(const AlignmentOptions& options);
 // session cannot be written, InputError on bad options. An abort returns
 // normally with result.aborted set and success false.
 AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& options);
+
+template <class Write>
+void sessionFileWrite(Write&& write) {
+    try {
+        write();
+    } catch (const InputError& e) {
+        throw FileError(e.what());
+    }
+}
 
 }  // namespace ringalign

@@ -77,6 +77,22 @@ void ChipSpec::validate() const {
     if (d.samplesPerRead < 1 || d.samplesPerRead > 1 << 20)
         fail("field 'detector.samples_per_read' must be between 1 and 1048576");
     if (!(d.noiseFraction >= 0 && d.noiseFraction < 1)) fail("field 'detector.noise_fraction' must be in [0, 1)");
+    if (!thermoOpticNmPerK.empty() && static_cast<int>(thermoOpticNmPerK.size()) != n)
+        fail("field 'thermo_optic_nm_per_k' needs " + std::to_string(n) + " entries (one per ring), has " +
+             std::to_string(thermoOpticNmPerK.size()));
+    for (double k : thermoOpticNmPerK)
+        if (!(std::isfinite(k) && std::fabs(k) < 10))
+            fail("field 'thermo_optic_nm_per_k' entries must be finite nm/K (silicon: about 0.08)");
+}
+
+std::vector<double> defaultThermoOpticNmPerK(const ChipSpec& chip) {
+    std::uint64_t hash = 1469598103934665603ull;  // FNV-1a of the name and the ring count
+    for (unsigned char ch : chip.name + "/" + std::to_string(chip.ringCount())) hash = (hash ^ ch) * 1099511628211ull;
+    std::mt19937_64 rng(hash);
+    std::uniform_real_distribution<double> spread(-kThermoOpticSpread, kThermoOpticSpread);
+    std::vector<double> k(std::max(chip.ringCount(), 0));
+    for (double& x : k) x = kThermoOpticNmPerK * (1.0 + spread(rng));
+    return k;
 }
 
 // ---------------------------------------------------------------- JSON
@@ -124,6 +140,7 @@ ChipSpec chipFromJson(const std::string& jsonText, const std::string& origin) {
         if (d.contains("samples_per_read")) k.samplesPerRead = integer(d, "samples_per_read", o);
         k.noiseFraction = numberOr(d, "noise_fraction", k.noiseFraction, o);
     }
+    if (doc.contains("thermo_optic_nm_per_k")) c.thermoOpticNmPerK = numbers(doc, "thermo_optic_nm_per_k", origin);
     try {
         c.validate();
     } catch (const InputError& e) {
@@ -147,6 +164,7 @@ std::string chipToJson(const ChipSpec& c, int indent) {
     doc["dac_bits"] = c.dacBits;
     doc["v_max"] = c.vMax;
     doc["voltage_limit_v"] = c.voltageLimitV;
+    doc["thermo_optic_nm_per_k"] = c.thermoOpticNmPerK.empty() ? defaultThermoOpticNmPerK(c) : c.thermoOpticNmPerK;
     const DetectorChain& k = c.detector;
     doc["detector"] = {{"tap_fraction", k.tapFraction},
                        {"laser_power_mw", k.laserPowerMw},
@@ -230,6 +248,10 @@ ChipSpec makeChip(const std::string& name, const FilterDesign& base, const ChipR
         c.v2piV[i] = c.vMax / std::sqrt(periods);
     }
     fitDetectorGains(c);
+    // drawn last, so every other property is what it was before chips had them
+    c.thermoOpticNmPerK.resize(n);
+    for (double& k : c.thermoOpticNmPerK)
+        k = kThermoOpticNmPerK * (1.0 + uniform(rng, -kThermoOpticSpread, kThermoOpticSpread));
     c.validate();
     return c;
 }
@@ -294,7 +316,13 @@ ChipSpec demoDie(const std::string& die) {
 SimulatedChip::SimulatedChip(ChipSpec spec, std::uint64_t noiseSeed)
     : spec_((spec.validate(), std::move(spec))),
       response_(spec_.design, ringAmplitudes(spec_.design)),
-      noise_(noiseSeed) {}
+      noise_(noiseSeed) {
+    // a resonance shift of one FSR is one period of phase
+    const std::vector<double> nmPerK =
+        spec_.thermoOpticNmPerK.empty() ? defaultThermoOpticNmPerK(spec_) : spec_.thermoOpticNmPerK;
+    const double fsrNm = spec_.design.fsrEstimateNm();
+    for (double k : nmPerK) thermoPhaseRadPerK_.push_back(2.0 * M_PI * k / fsrNm);
+}
 
 int SimulatedChip::codeLimit() const {
     // the highest code whose voltage stays within the limit (tiny slack for rounding)
@@ -326,6 +354,7 @@ std::vector<double> SimulatedChip::extraPhaseRad(const std::vector<double>& code
         heater[j] = 2.0 * M_PI * r * r;
     }
     std::vector<double> extra(spec_.phaseOffsetRad);
+    for (int i = 0; i < n; ++i) extra[i] += thermoPhaseRadPerK_[i] * temperatureChangeK_;
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) extra[i] += spec_.crosstalk(i, j) * heater[j];
     return extra;

@@ -45,11 +45,21 @@ struct ChipSpec {
     double vMax = 3.0;                  // DAC full scale
     double voltageLimitV = 3.0;         // configured heater limit, <= vMax
     DetectorChain detector;
+    // N: each ring's resonance shift per kelvin of chip temperature (silicon:
+    // about 0.08 nm/K, a few percent apart ring to ring). Empty: drawn
+    // reproducibly from the chip's name (defaultThermoOpticNmPerK).
+    std::vector<double> thermoOpticNmPerK;
 
     int ringCount() const { return design.ringCount(); }
     int codeMax() const { return (1 << dacBits) - 1; }
     void validate() const;              // throws InputError naming the field
 };
+
+// Silicon's thermo-optic resonance shift, nm per kelvin, and the ring-to-ring spread drawn about it.
+constexpr double kThermoOpticNmPerK = 0.08;
+constexpr double kThermoOpticSpread = 0.04;  // uniform, +-4 %
+// The coefficients a chip without its own gets: drawn from a hash of its name and ring count.
+std::vector<double> defaultThermoOpticNmPerK(const ChipSpec& chip);
 
 ChipSpec chipFromJson(const std::string& jsonText, const std::string& origin = "chip");
 std::string chipToJson(const ChipSpec& chip, int indent = 2);
@@ -76,7 +86,12 @@ public:
     // Lowers (or raises, up to vMax) the configured heater limit.
     void setVoltageLimitV(double limitV);
     double voltageForCode(double code) const;
-    // Extra phase of every ring (offset + heaters with crosstalk), at codes.
+    // The chip's temperature change from where its offsets were measured,
+    // kelvin: every ring's phase moves by 2 pi shift_i / FSR (thermoOpticPhaseRadPerK).
+    void setTemperatureChangeK(double kelvin) { temperatureChangeK_ = kelvin; }
+    double temperatureChangeK() const { return temperatureChangeK_; }
+    const std::vector<double>& thermoOpticPhaseRadPerK() const { return thermoPhaseRadPerK_; }
+    // Extra phase of every ring (offset + heaters with crosstalk + temperature), at codes.
     std::vector<double> extraPhaseRad(const std::vector<double>& codes) const;
     // Total round-trip phase of every ring at the wavelength.
     std::vector<double> ringPhasesRad(double wavelengthNm, const std::vector<double>& codes) const;
@@ -105,6 +120,8 @@ private:
     FilterResponse response_;
     std::mt19937_64 noise_;
     std::normal_distribution<double> gauss_{0.0, 1.0};
+    std::vector<double> thermoPhaseRadPerK_;
+    double temperatureChangeK_ = 0;
 
     void transmissions(double wavelengthNm, const std::vector<double>& codes, double& drop, double& thru) const;
     double adcSample(double volts, double sigmaV);

@@ -1,5 +1,6 @@
 #include "chip_station.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "error.hpp"
@@ -18,9 +19,37 @@ void ChipStation::setCodes(const std::vector<double>& codes) {
     for (int i = 0; i < ringCount(); ++i) codes_[i] = chip_.clampCode(i, codes[i]);
 }
 
+void ChipStation::setReadTimeS(double seconds) {
+    if (!(seconds >= 0 && seconds < 10)) throw InputError("simulated read time must be between 0 and 10 s");
+    readTimeS_ = seconds;
+}
+
+void ChipStation::setDrift(const DriftProfile& profile, std::uint64_t seed) {
+    const double now = temperature_.timeS();
+    temperature_ = ChipTemperature(profile, seed);
+    temperature_.advanceTo(now);
+    chip_.setTemperatureChangeK(temperature_.changeK());
+}
+
+void ChipStation::advance(double seconds) {
+    chip_.setTemperatureChangeK(temperature_.advanceTo(temperature_.timeS() + seconds));
+    if (timeObserver_) timeObserver_(seconds);
+}
+
+void ChipStation::idleS(double seconds) {
+    // in steps no longer than a read, so drift shows in the time observer as it would between reads
+    const double step = readTimeS_ > 0 ? readTimeS_ : seconds;
+    while (seconds > 1e-12) {
+        const double dt = std::min(step, seconds);
+        advance(dt);
+        seconds -= dt;
+    }
+}
+
 Reading ChipStation::read() {
     checkAbort();
-    const Reading r = chip_.read(wavelengthNm_, codes_);
+    advance(readTimeS_);
+    const Reading r = chip_.read(emittedWavelengthNm(), codes_);
     recordRead(codes_, r);
     return r;
 }
@@ -32,7 +61,10 @@ void ChipStation::setWavelengthNm(double wavelengthNm) {
 }
 
 Spectrum ChipStation::measureSpectrum(double startNm, double stopNm, int points) {
-    return chip_.spectrum(startNm, stopNm, points, codes_);
+    const double shift = emittedWavelengthNm() - wavelengthNm_;  // the laser's drift moves the sweep with it
+    Spectrum s = chip_.spectrum(startNm + shift, stopNm + shift, points, codes_);
+    for (double& w : s.wavelengthNm) w -= shift;
+    return s;
 }
 
 void ChipStation::safeState() { codes_.assign(ringCount(), 0.0); }
@@ -48,7 +80,7 @@ std::string ChipStation::description() const {
 }
 
 bool ChipStation::alignedWithin(double toleranceDb) const {
-    return chip_.dropShortfallDb(wavelengthNm_, codes_) <= toleranceDb;
+    return dropShortfallDb() <= toleranceDb;
 }
 
 }  // namespace ringalign

@@ -3,8 +3,10 @@
 // in hardware mode (integer DAC codes through the chip's heaters, detector
 // noise and ADC). The simulator, the demo mode, the tests and hardware studies use it.
 #include <cstdint>
+#include <functional>
 
 #include "chip.hpp"
+#include "drift.hpp"
 #include "station.hpp"
 
 namespace ringalign {
@@ -33,15 +35,37 @@ public:
     std::string description() const override;
     const SimulatedChip* simulatedChip() const override { return &chip_; }
 
+    // Simulated time: every read takes readTimeS (default 300 us, the
+    // averaging and round trip of the paper's board) and idleS lets time pass
+    // without reading. The chip's temperature (and the laser) follow the drift.
+    void setReadTimeS(double seconds);
+    double readTimeS() const { return readTimeS_; }
+    void setDrift(const DriftProfile& profile, std::uint64_t seed = 1);
+    double timeS() const { return temperature_.timeS(); }
+    void idleS(double seconds);
+    double temperatureChangeK() const { return temperature_.changeK(); }
+    // The wavelength the laser emits now: the one set plus its drift.
+    double emittedWavelengthNm() const { return wavelengthNm_ + temperature_.laserShiftNm(); }
+    // Called after every step of simulated time (a read, or at most one read
+    // time of idling) with its length; the station shows the state it ended in.
+    void setTimeObserver(std::function<void(double seconds)> observer) { timeObserver_ = std::move(observer); }
+    // How far (dB) the drop now falls short of the perfectly aligned filter's.
+    double dropShortfallDb() const { return chip_.dropShortfallDb(emittedWavelengthNm(), codes_); }
+
     // Drop transmission at the laser wavelength within toleranceDb of the
     // perfectly aligned filter's peak.
     bool alignedWithin(double toleranceDb) const;
-    double phaseErrorRad() const { return chip_.phaseErrorRad(wavelengthNm_, codes_); }
+    double phaseErrorRad() const { return chip_.phaseErrorRad(emittedWavelengthNm(), codes_); }
 
 private:
     SimulatedChip chip_;
     double wavelengthNm_;
     std::vector<double> codes_;
+    double readTimeS_ = 300e-6;
+    ChipTemperature temperature_;
+    std::function<void(double)> timeObserver_;
+
+    void advance(double seconds);
 };
 
 }  // namespace ringalign

@@ -45,6 +45,11 @@ public:
     // Applies the settings to every ring at once. Implementations clamp to the
     // range and to the station's voltage/power limits, whatever is asked.
     virtual void setCodes(const std::vector<double>& codes) = 0;
+    // Drives the settings now. A station that sends them together with the
+    // next read (a board's set-and-read) sends them at once; others apply
+    // them in setCodes already. The hold parks the heaters on its lock
+    // point between paced reads this way.
+    virtual void applySettings() {}
     // The settings actually applied (after rounding and clamping).
     virtual std::vector<double> codes() const = 0;
     // One averaged reading of both photodetectors at the current settings.

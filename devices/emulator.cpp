@@ -12,8 +12,10 @@ using namespace std::chrono;
 // The board's pins, bound to the simulated chip instead of SPI and the ADC.
 class Emulator::ChipPins : public ringalign_fw::BoardHardware, public ringalign_fw::ReplySink {
 public:
-    ChipPins(const ChipSpec& spec, std::uint64_t seed, const LaserEmulation& laser)
-        : spec_(spec), seed_(seed), laser_(laser), codes_(spec.ringCount(), 0.0), start_(steady_clock::now()) {}
+    ChipPins(const ChipSpec& spec, std::uint64_t seed, const LaserEmulation& laser, const DriftProfile& drift,
+             std::uint64_t driftSeed)
+        : spec_(spec), seed_(seed), laser_(laser), codes_(spec.ringCount(), 0.0), start_(steady_clock::now()),
+          temperature_(drift, driftSeed) {}
 
     void applyCodes(const uint16_t* codes, int count) override {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -25,7 +27,9 @@ public:
         const double powerMw = laser_.emittedPowerMw();
         if (!(powerMw > 0)) return;  // diode off: dark
         SimulatedChip& chip = chipFor(powerMw);
-        const double wavelengthNm = laser_.emittedWavelengthNm();
+        double laserShiftNm = 0;
+        chip.setTemperatureChangeK(driftNow(laserShiftNm));
+        const double wavelengthNm = laser_.emittedWavelengthNm() + laserShiftNm;
         const std::vector<double> codes = heaterCodes();
         const DetectorChain& d = spec_.detector;
         const double levels = std::ldexp(1.0, d.adcBits) - 1.0;
@@ -46,6 +50,14 @@ public:
     }
 
     std::string reply;  // the protocol's output for the request being answered
+
+    // The drift profile at the time since start: the temperature change, and the laser's shift.
+    double driftNow(double& laserShiftNm) {
+        std::lock_guard<std::mutex> lock(driftMutex_);
+        const double k = temperature_.advanceTo(duration<double>(steady_clock::now() - start_).count());
+        laserShiftNm = temperature_.laserShiftNm();
+        return k;
+    }
 
 private:
     // The chip as lit by `powerMw`: the chain's laser power follows the laser;
@@ -72,6 +84,8 @@ private:
     mutable std::mutex mutex_;
     std::vector<double> codes_;
     steady_clock::time_point start_;
+    std::mutex driftMutex_;
+    ChipTemperature temperature_;
 };
 
 Emulator::Emulator(EmulatorOptions options) : options_(std::move(options)) {
@@ -81,7 +95,8 @@ Emulator::Emulator(EmulatorOptions options) : options_(std::move(options)) {
     if (!options_.laserLink.empty()) laserPty_.linkAt(options_.laserLink);
     board_ = boardPty_.takeDeviceSide("emulated board");
     laser_ = laserPty_.takeDeviceSide("emulated laser");
-    pins_ = std::make_unique<ChipPins>(options_.chip, options_.noiseSeed, *laserEmulation_);
+    pins_ = std::make_unique<ChipPins>(options_.chip, options_.noiseSeed, *laserEmulation_, options_.drift,
+                                       options_.driftSeed);
 }
 
 Emulator::~Emulator() { stop(); }
@@ -99,6 +114,10 @@ std::string Emulator::laserPath() const {
 }
 long Emulator::laserRequests() const { return laserEmulation_->commandCount(); }
 double Emulator::laserWavelengthNm() const { return laserEmulation_->emittedWavelengthNm(); }
+double Emulator::temperatureChangeK() const {
+    double laserShiftNm = 0;
+    return pins_->driftNow(laserShiftNm);
+}
 
 std::vector<int> Emulator::heaterCodes() const {
     std::vector<int> out;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "chip.hpp"
+#include "drift.hpp"
 #include "laser_emulation.hpp"
 #include "pty.hpp"
 
@@ -39,6 +40,10 @@ struct EmulatorOptions {
     std::string laserLink;
     std::chrono::microseconds latency{0};  // before every reply, both devices
     EmulatorFaults faults;
+    // The chip's temperature (and the laser's wavelength) against the time
+    // since the emulator was made, wall clock.
+    DriftProfile drift;
+    std::uint64_t driftSeed = 1;
 };
 
 class Emulator {
@@ -60,6 +65,8 @@ public:
     std::vector<int> heaterCodes() const;  // as the board applies them now
     bool boardLinkClosed() const { return boardClosed_.load(); }
     double laserWavelengthNm() const;
+    // The chip's temperature change now (the drift profile at the time since start), kelvin.
+    double temperatureChangeK() const;
     const ChipSpec& chipSpec() const { return options_.chip; }
     // The board's code limit: the chip's voltage limit in DAC codes.
     int codeLimit() const;

@@ -71,6 +71,7 @@ public:
 
     // Sends a setting not yet sent (the next read() would carry it).
     void applyPending();
+    void applySettings() override { applyPending(); }
     // Highest code any heater gets.
     int limitCode() const { return limitCode_; }
     BoardClient& board() { return *board_; }

@@ -1,0 +1,65 @@
+// The station options align and hold share, and the one place a station is made from them.
+#include "chip_station.hpp"
+#include "cli_app.hpp"
+#include "hardware_station.hpp"
+
+namespace ringalign::cli {
+
+void StationOptions::addTo(CLI::App& c, const std::string& simGroup, const std::string& hw) {
+    voltageLimitOption =
+        c.add_option("--voltage-limit", voltageLimitV,
+                     "Highest heater voltage, V (default: the DAC's full scale, 3 V, or the board's own limit)")
+            ->type_name("V")
+            ->check(numberIn(0, 100));
+    simFlag = c.add_flag("--sim", sim, "A simulated chip")->group(simGroup);
+    chip.addTo(c, simGroup, false);
+    c.add_option("--noise-seed", noiseSeed, "Seed of the simulated detector noise")
+        ->type_name("N")
+        ->capture_default_str()
+        ->group(simGroup);
+    drift.addTo(c, simGroup);
+    addReadTimeOption(c, readTimeUs, simGroup);
+    auto* board = c.add_option("--board", boardPort, "Controller board's serial port (or an emulator link)")
+                      ->type_name("PORT")
+                      ->group(hw);
+    auto* laser = c.add_option("--laser", laserPort, "Tunable laser's serial port (or an emulator link)")
+                      ->type_name("PORT")
+                      ->group(hw);
+    c.add_option("--laser-model", laserModel, "Tunable laser model")
+        ->check(quiet(CLI::IsMember(devices::laserModelNames())))
+        ->type_name("santec-tsl570|keysight-8164b|santec-tsl550")
+        ->group(hw);
+    watchdogMs = devices::HardwareStationOptions{}.watchdogMs;
+    c.add_option("--watchdog-ms", watchdogMs,
+                 "Host silence after which the board switches the heaters off during the run, ms (0: off)")
+        ->type_name("MS")
+        ->check(numberIn(0, 600000))
+        ->capture_default_str()
+        ->group(hw);
+    simFlag->excludes(board)->excludes(laser);
+}
+
+std::unique_ptr<Station> makeStation(const StationOptions& o, double targetNm) {
+    if (o.sim) {
+        auto station = std::make_unique<ChipStation>(o.chip.make(), targetNm, o.noiseSeed);
+        if (o.voltageLimitOption->count()) station->setVoltageLimitV(o.voltageLimitV);
+        station->setReadTimeS(o.readTimeUs * 1e-6);
+        station->setDrift(o.drift.make(), o.drift.seed);
+        return station;
+    }
+    if (!o.boardPort.empty() || !o.laserPort.empty()) {  // real instruments (or `ringalign emulate`)
+        if (o.boardPort.empty() || o.laserPort.empty() || o.laserModel.empty())
+            throw UsageError("hardware needs --board PORT --laser PORT --laser-model M");
+        devices::HardwareStationOptions h;
+        h.voltageLimitV = o.voltageLimitOption->count() ? o.voltageLimitV : -1;
+        h.watchdogMs = o.watchdogMs;
+        devices::LaserOptions laserOptions;
+        laserOptions.pollInterval = std::chrono::milliseconds(2);  // a stepped spectrum polls "settled?" often
+        auto station = devices::HardwareStation::open(o.boardPort, o.laserPort, o.laserModel, h, {}, laserOptions);
+        station->setWavelengthNm(targetNm);
+        return station;
+    }
+    throw UsageError("choose a station: --sim, or --board PORT --laser PORT --laser-model M");
+}
+
+}  // namespace ringalign::cli

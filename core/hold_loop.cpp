@@ -1,0 +1,161 @@
+// The hold's loop: a common-mode balance and one fit per ring each cycle,
+// relocks at the ends of the heaters' range, and a re-alignment when the
+// filter is lost (hold.hpp, docs/hold.md).
+#include <algorithm>
+#include <cmath>
+
+#include "alignment.hpp"
+#include "hold_loop.hpp"
+#include "spectrum.hpp"
+
+namespace ringalign::hold_detail {
+
+namespace {
+constexpr double kTwoPi = 2.0 * M_PI;
+}
+
+HoldResult HoldLoop::run() {
+    try {
+        measureReference();
+        if (slope_.empty()) calibrate();
+        objective_.beginStage("hold");
+        paced_ = true;
+        lastReadS_ = clock_.nowS();
+        // two rounds of fits measure every ring's width at the aligned point, then the common mode's
+        for (int pass = 0; pass < 2; ++pass)
+            for (int i = 0; i < n_; ++i) {
+                fitRing(i, ringProbeRad(i), halfWidthRad_[i]);
+                keepInRange(i);
+            }
+        measureCommonWidth();
+        locked_ = true;
+        lockStartS_ = clock_.nowS();
+        if (options_.lockStarted) options_.lockStarted();
+        while (!options_.keepGoing || options_.keepGoing()) {
+            lockCycle();
+            if (lowRun_ >= lowRunLimit_ && lostForGood()) break;
+        }
+        objective_.setCodes(codesFor(drive_));  // end on the lock point, not on a probe
+    } catch (const AlignmentAborted&) {
+        result_.aborted = true;
+    }
+    result_.seconds = locked_ ? clock_.nowS() - lockStartS_ : 0;
+    result_.codes = objective_.codes();
+    result_.fullScalePhaseRad = slope_;
+    return result_;
+}
+
+void HoldLoop::noteLockReading(double drop) {
+    if (drop > 0)
+        result_.worstReadingShortfallDb =
+            std::max(result_.worstReadingShortfallDb, powerToDb(result_.referenceDrop) - powerToDb(drop));
+}
+
+void HoldLoop::lockCycle() {
+    objective_.beginStage("hold");
+    // the wavelength direction first: after a step it may take a few balances
+    for (int k = 0; k < 4; ++k)
+        if (std::fabs(centreCommon()) < commonWidthRad_ / 3) break;
+    for (int i = 0; i < n_; ++i) keepInRange(i);
+    for (int i = 0; i < n_; ++i) {
+        fitRing(i, ringProbeRad(i), halfWidthRad_[i]);
+        keepInRange(i);
+    }
+}
+
+void HoldLoop::keepInRange(int i) {
+    const double u = drive_[i];
+    if (u >= 0 && u <= driveLimit_) return;
+    // held at the end while that costs little; beyond, the alias a period away
+    const double deficitRad = slope_[i] * (u < 0 ? -u : u - driveLimit_);
+    if (deficitRad < phaseForLoss(options_.maxProbeLossFraction / 2, halfWidthRad_[i])) return;
+    relock(i, u < 0);
+}
+
+void HoldLoop::relock(int i, bool upward) {
+    const double period = kTwoPi / slope_[i];
+    const double from = drive_[i];
+    const double to = from + (upward ? period : -period);
+    const bool known = periodKnown_[i];
+    if (known && (to < 0 || to > driveLimit_)) return;  // the range holds no alias here: held at the end
+    objective_.beginStage("relock");
+    const long readsBefore = result_.reads;
+    const double startS = clock_.nowS();
+    if (known)
+        drive_[i] = to;
+    else if (!findAlias(i, from, upward)) {
+        objective_.beginStage("hold");
+        return;
+    }
+    // Ring i first: a jump by a period measured a little off lands beside the
+    // peak, so one wide fit, then narrow ones.
+    for (int k = 0; k < 4; ++k) {
+        const double probe = k == 0 && known ? halfWidthRad_[i] / 2 : ringProbeRad(i);
+        if (std::fabs(fitRing(i, probe, M_PI / 2)) < halfWidthRad_[i] / 8 && k > 0) break;
+    }
+    // A period of heating warms the neighbours by their crosstalk: they follow, then ring i again.
+    for (int pass = 0; pass < 2; ++pass)
+        for (int j : {i - 1, i + 1, i})
+            if (j >= 0 && j < n_) fitRing(j, ringProbeRad(j), halfWidthRad_[j]);
+    // the jump as measured is this heater's period
+    const double measured = std::fabs(drive_[i] - from);
+    const double lo = known ? 0.8 * period : 0.9 * kTwoPi / options_.maxFullScalePhaseRad;
+    const double hi = known ? 1.25 * period : 1.1 * kTwoPi / options_.minFullScalePhaseRad;
+    if (measured > lo && measured < hi) {
+        slope_[i] = kTwoPi / measured;
+        periodKnown_[i] = true;
+    }
+    result_.relocks.push_back({i, startS - lockStartS_, upward, result_.reads - readsBefore});
+    if (options_.relocked) options_.relocked(i);
+    objective_.beginStage("hold");
+}
+
+bool HoldLoop::findAlias(int i, double from, bool upward) {
+    // where the alias can be, for any heater slope the chip is specified for
+    const double nearest = kTwoPi / options_.maxFullScalePhaseRad, farthest = kTwoPi / options_.minFullScalePhaseRad;
+    const double lo = std::max(upward ? from + nearest : from - farthest, 0.0);
+    const double hi = std::min(upward ? from + farthest : from - nearest, driveLimit_);
+    if (!(lo < hi)) return false;
+    const int first = static_cast<int>(codeFor(lo)), last = static_cast<int>(codeFor(hi));
+    if (first >= last) return false;
+    // steps of at most half a half-width at the window's top, where a code moves the phase most
+    const double phasePerCode = options_.maxFullScalePhaseRad * 2.0 * last / (codeMax_ * codeMax_);
+    const int step = std::max(1, static_cast<int>(halfWidthRad_[i] / 2 / phasePerCode));
+    objective_.setCodes(codesFor(drive_));
+    const std::vector<Reading> sweep = objective_.sweepRing(i, first, last, step);
+    result_.reads += static_cast<long>(sweep.size());
+    result_.lockReads += static_cast<long>(sweep.size());
+    const std::vector<int> settings = Objective::sweepSettings(first, last, step);
+    size_t best = 0;
+    for (size_t k = 1; k < sweep.size() && k < settings.size(); ++k)
+        if (sweep[k].drop > sweep[best].drop) best = k;
+    drive_[i] = driveOf(settings[best]);
+    objective_.setCodes(codesFor(drive_));
+    return true;
+}
+
+bool HoldLoop::lostForGood() {
+    // The drop stayed far below the reference: the filter is lost. Align again from here.
+    ++result_.realignments;
+    locked_ = paced_ = false;
+    objective_.beginStage("realign");
+    AlignmentOptions a;
+    a.method = AlignmentMethod::Fast;
+    a.startCodes = objective_.codes();
+    const AlignmentResult aligned = align(objective_, a);
+    if (aligned.aborted) throw AlignmentAborted();
+    result_.reads += aligned.reads;
+    for (int i = 0; i < n_; ++i) drive_[i] = driveOf(aligned.codes[i]);
+    lowRun_ = 0;
+    paced_ = true;
+    objective_.beginStage("hold");
+    const double drop = readCodes(codesFor(drive_));
+    locked_ = true;
+    if (drop < options_.lostFraction * result_.referenceDrop) {
+        result_.lost = true;
+        return true;
+    }
+    return false;
+}
+
+}  // namespace ringalign::hold_detail

@@ -1,0 +1,69 @@
+#pragma once
+// The hold's state and steps (hold.cpp: measurements and fits; hold_loop.cpp:
+// the loop and the relocks). Internal to core; exposed for unit tests.
+#include <vector>
+
+#include "hold.hpp"
+
+namespace ringalign::hold_detail {
+
+// The phase offset at which the drop along one ring has lost `loss` (relative)
+// of its peak, for a ring whose drop halves at halfWidthRad.
+double phaseForLoss(double loss, double halfWidthRad);
+
+class HoldLoop {
+public:
+    HoldLoop(Objective& objective, HoldClock& clock, const HoldOptions& options);
+    HoldResult run();
+
+    // Heater drive (code / codeMax)^2, in which a ring's phase is linear.
+    double driveOf(double code) const;
+    double codeFor(double drive) const;  // rounded, within [0, codeLimit]
+    std::vector<double> codesFor(const std::vector<double>& drives) const;
+
+private:
+    Objective& objective_;
+    HoldClock& clock_;
+    const HoldOptions& options_;
+    const int n_;
+    double codeMax_ = 0, codeLimit_ = 0, driveLimit_ = 0;
+    std::vector<double> drive_;         // where each ring is held (may sit just beyond an end)
+    std::vector<double> slope_;         // rad of phase per unit drive
+    std::vector<bool> periodKnown_;     // measured (an alias peak seen), not just fitted
+    std::vector<double> halfWidthRad_;  // each ring's loaded half-width at half drop, measured
+    double commonWidthRad_ = 0;         // the edge probes' common-mode offset
+    double commonGainRad_ = 0;          // rad of centre offset per unit of edge balance
+    HoldResult result_;
+    bool paced_ = false, locked_ = false;
+    double lastReadS_ = -1e300;
+    long lowRun_ = 0, lowRunLimit_ = 0;
+    double lockStartS_ = 0;
+
+    // One paced read at these codes; counts it and watches for a lost filter.
+    double readCodes(const std::vector<double>& codes);
+    void measureReference();
+    void calibrate();
+    void calibrateRing(int ring, const std::vector<double>& drive, const std::vector<double>& drop);
+    // Relock of a ring whose period is not measured yet: a sweep over where the alias can be.
+    bool findAlias(int ring, double fromDrive, bool upward);
+    double ditherLoss() const;
+    double edgeLoss() const;
+    double ringProbeRad(int ring) const;
+    // Ring `ring` alone: three readings about probeRad apart, the exact
+    // 1/drop sinusoid through them, the ring to its peak (at most maxMoveRad).
+    // Returns the phase moved.
+    double fitRing(int ring, double probeRad, double maxMoveRad);
+    std::vector<double> shiftedCommon(double phaseRad) const;
+    double edgeBalance(double offsetRad);
+    void measureCommonWidth();
+    // All rings by one phase towards the passband's centre; returns the move.
+    double centreCommon();
+    void lockCycle();
+    // A ring whose drive left its range: to the alias one period away.
+    void keepInRange(int ring);
+    void relock(int ring, bool upward);
+    bool lostForGood();
+    void noteLockReading(double drop);
+};
+
+}  // namespace ringalign::hold_detail

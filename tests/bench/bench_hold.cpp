@@ -1,0 +1,104 @@
+// The hold against drift on simulated chips (simulated time, reads paced at
+// 300 us, at most 1,000 reads per second): the fraction of the time the true
+// drop stays within 0.2 / 0.5 dB of the perfectly aligned filter's, relocks,
+// reads per second, and the reads a 1 K step takes to recover. Goals: ramp
+// 1 K/s 30 s >= 99 % within 0.5 dB and >= 95 % within 0.2 dB; sine +-5 K,
+// 10 s period, 60 s >= 99 % within 0.2 dB; a 1 K step back within 10 N reads.
+//   bench_hold                  demo dies A-D and random chips (seeds 101-104)
+//   bench_hold trace DRIFT SECONDS [die|seed]   one hold, a line every 100 reads
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "chip_station.hpp"
+#include "hold_run.hpp"
+
+using namespace ringalign;
+
+namespace {
+
+struct Chip {
+    std::string name;
+    ChipSpec spec;
+    double targetNm;
+};
+
+std::vector<Chip> chips() {
+    std::vector<Chip> out;
+    const double targets[] = {1547.6, 1548.8, 1550.6, 1552.0};  // the paper's Table I targets per die
+    const char* dies[] = {"A", "B", "C", "D"};
+    for (int k = 0; k < 4; ++k) out.push_back({std::string("die ") + dies[k], demoDie(dies[k]), targets[k]});
+    const FilterDesign paper5 = loadDesign("paper5");
+    for (std::uint64_t seed : {101, 102, 103, 104})
+        out.push_back({"seed " + std::to_string(seed), randomChip(seed, paper5), 1550.0});
+    return out;
+}
+
+struct Outcome {
+    HoldRun run;
+    long stepRecoveryReads = -1;  // reads from the step until the drop is back within 0.2 dB
+};
+
+Outcome holdOnce(const Chip& chip, const std::string& drift, double seconds, bool trace = false,
+                 double stepAtS = -1) {
+    ChipStation station(chip.spec, chip.targetNm, 7);
+    station.setDrift(parseDriftProfile(drift), 11);
+    HoldRunOptions o;
+    o.targetNm = chip.targetNm;
+    o.seconds = seconds;
+    Outcome out;
+    long reads = 0, readsAtStep = -1;
+    o.progress = [&](const std::string& stage, const std::vector<double>& codes, const Reading& r, double t) {
+        ++reads;
+        const double shortfall = station.dropShortfallDb();
+        if (stepAtS >= 0 && readsAtStep < 0 && station.timeS() >= stepAtS) readsAtStep = reads;
+        if (readsAtStep >= 0 && out.stepRecoveryReads < 0 && shortfall <= 0.2) out.stepRecoveryReads = reads - readsAtStep;
+        if (trace && (reads % 100 == 0 || (station.timeS() > 0.5 && shortfall > 0.5))) {
+            std::printf("%8.3f s  T %+7.3f K  shortfall %7.3f dB  drop %.4f  %-16s codes", t,
+                        station.temperatureChangeK(), shortfall, r.drop, stage.c_str());
+            for (double c : codes) std::printf(" %3.0f", c);
+            std::printf("\n");
+        }
+    };
+    out.run = runHold(station, o);
+    return out;
+}
+
+void printRow(const Chip& chip, const char* what, const Outcome& o) {
+    const HoldRun& r = o.run;
+    std::printf("%-9s %-14s %6.1f s %7.0f /s %3zu relocks  0.2 dB %7.3f %%  0.5 dB %7.3f %%  worst %6.2f dB  T %+6.1f K",
+                chip.name.c_str(), what, r.hold.seconds, r.hold.lockReads / std::max(r.hold.seconds, 1e-9),
+                r.hold.relocks.size(), 100 * r.fractionWithin02Db, 100 * r.fractionWithin05Db, r.worstShortfallDb,
+                r.temperatureChangeK);
+    if (o.stepRecoveryReads >= 0 || std::string(what).rfind("step", 0) == 0)
+        std::printf("  step back in %ld reads", o.stepRecoveryReads);
+    std::printf("%s\n", r.held() ? "" : "  LOST");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc > 1 && std::string(argv[1]) == "trace") {
+        const std::string drift = argc > 2 ? argv[2] : "ramp:1";
+        const double seconds = argc > 3 ? std::atof(argv[3]) : 10;
+        const std::string which = argc > 4 ? argv[4] : "C";
+        Chip chip{which, {}, 1550.6};
+        if (which.size() == 1)
+            chip.spec = demoDie(which);
+        else
+            chip = {which, randomChip(std::strtoull(which.c_str(), nullptr, 10), loadDesign("paper5")), 1550.0};
+        const Outcome o = holdOnce(chip, drift, seconds, true);
+        printRow(chip, drift.c_str(), o);
+        return 0;
+    }
+    std::printf("hold on simulated chips, 300 us reads, at most 1000 reads/s\n");
+    for (const Chip& chip : chips()) {
+        printRow(chip, "ramp:1 30 s", holdOnce(chip, "ramp:1", 30));
+        printRow(chip, "sine:5:10 60 s", holdOnce(chip, "sine:5:10", 60));
+        printRow(chip, "ramp:3 30 s", holdOnce(chip, "ramp:3", 30));
+        printRow(chip, "step:1 at 2 s", holdOnce(chip, "step:1:2", 4, false, 2.0));
+    }
+    return 0;
+}

@@ -1,0 +1,81 @@
+// The hold: keeps a simulated chip aligned through drift, relocks rings at
+// both ends of their heater range, never drives a heater past its limit, stops on abort.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "chip_station.hpp"
+#include "drift.hpp"
+#include "hold_run.hpp"
+
+using namespace ringalign;
+
+namespace {
+
+struct Held {
+    HoldRun run;
+    double highestCode = 0;
+    long reads = 0;
+};
+
+Held holdDie(const std::string& die, const std::string& drift, double seconds, double voltageLimitV = -1,
+             long abortAfterReads = -1) {
+    ChipStation station(demoDie(die), 1550.6, 3);
+    if (voltageLimitV >= 0) station.setVoltageLimitV(voltageLimitV);
+    station.setDrift(parseDriftProfile(drift), 5);
+    HoldRunOptions o;
+    o.targetNm = 1550.6;
+    o.seconds = seconds;
+    Held h;
+    o.progress = [&](const std::string&, const std::vector<double>& codes, const Reading&, double) {
+        for (double c : codes) h.highestCode = std::max(h.highestCode, c);
+        if (++h.reads == abortAfterReads) station.requestAbort();
+    };
+    h.run = runHold(station, o);
+    return h;
+}
+
+}  // namespace
+
+TEST(Hold, KeepsAStillChipAligned) {
+    const Held h = holdDie("C", "none", 2.0);
+    EXPECT_TRUE(h.run.held());
+    EXPECT_EQ(h.run.hold.relocks.size(), 0u);
+    EXPECT_GE(h.run.fractionWithin02Db, 0.99);
+    EXPECT_NEAR(h.run.hold.seconds, 2.0, 0.05);
+    EXPECT_LE(h.run.hold.lockReads / h.run.hold.seconds, 1000.0 * 1.001) << "the read budget";
+}
+
+TEST(Hold, RelocksAtTheLowEndWhenTheChipWarms) {
+    // warming adds phase: the heaters back off until one reaches 0 and jumps a period up
+    const Held h = holdDie("C", "ramp:2", 8.0);
+    ASSERT_GE(h.run.hold.relocks.size(), 1u);
+    for (const RelockEvent& e : h.run.hold.relocks) EXPECT_TRUE(e.upward) << "ring " << e.ring;
+    EXPECT_TRUE(h.run.held());
+    EXPECT_GE(h.run.fractionWithin05Db, 0.97);
+    EXPECT_NEAR(h.run.temperatureChangeK, 16.0, 0.5);
+}
+
+TEST(Hold, RelocksAtTheHighEndWhenTheChipCools) {
+    const Held h = holdDie("C", "ramp:-2", 8.0);
+    ASSERT_GE(h.run.hold.relocks.size(), 1u);
+    for (const RelockEvent& e : h.run.hold.relocks) EXPECT_FALSE(e.upward) << "ring " << e.ring;
+    EXPECT_TRUE(h.run.held());
+    EXPECT_GE(h.run.fractionWithin05Db, 0.97);
+}
+
+TEST(Hold, NeverDrivesAHeaterPastItsLimit) {
+    ChipStation probe(demoDie("B"));
+    probe.setVoltageLimitV(2.7);
+    const double limitCode = probe.simulatedChip()->codeLimit();
+    const Held h = holdDie("B", "ramp:-2", 6.0, 2.7);
+    EXPECT_LE(h.highestCode, limitCode);
+    EXPECT_GT(h.highestCode, limitCode - 40) << "the ramp pushed the heaters up to their limit";
+}
+
+TEST(Hold, StopsAtTheNextReadOnAbort) {
+    const Held h = holdDie("C", "ramp:1", 30.0, -1, 3000);
+    EXPECT_TRUE(h.run.hold.aborted);
+    EXPECT_FALSE(h.run.held());
+    EXPECT_EQ(h.reads, 3000) << "no read after the abort";
+}
