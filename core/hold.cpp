@@ -8,6 +8,8 @@
 #include <cmath>
 #include <limits>
 #include <thread>
+#include <cstdio>
+#include <cstdlib>
 
 #include "align_fast_detail.hpp"
 #include "alignment.hpp"
@@ -226,29 +228,46 @@ double HoldLoop::edgeBalance(double offsetRad) {
     return up > 0 && down > 0 ? std::log(up / down) : 0.0;
 }
 
+double HoldLoop::commonLoss(double w) {
+    const double top = readCodes(codesFor(drive_));
+    const double up = readCodes(codesFor(shiftedCommon(w)));
+    const double down = readCodes(codesFor(shiftedCommon(-w)));
+    return top > 0 ? 1.0 - (up + down) / (2 * top) : 0.0;
+}
+
 void HoldLoop::measureCommonWidth() {
-    // the common-mode offset at which the passband's edges read edgeLoss() below its top
-    const double target = edgeLoss();
-    double w = *std::min_element(halfWidthRad_.begin(), halfWidthRad_.end()) / 2, lo = 0, hi = 0;
+    // The common-mode offset at which the passband's edges read edgeLoss()
+    // below its top, and no less than three codes of the steepest heater, so
+    // that rounding each ring to its grid is small beside the shift.
+    double steepest = 0;
+    for (int i = 0; i < n_; ++i) {
+        const double c = std::max(codeFor(drive_[i]), 1.0);
+        steepest = std::max(steepest, slope_[i] * (driveOf(c + 0.5) - driveOf(c - 0.5)));
+    }
+    const double target = edgeLoss(), narrowest = steepest;
+    double w = std::max(narrowest, *std::min_element(halfWidthRad_.begin(), halfWidthRad_.end()) / 2);
+    double lo = 0, hi = 0, loss = 0;
     for (int iteration = 0; iteration < 12; ++iteration) {
-        const double top = readCodes(codesFor(drive_));
-        const double up = readCodes(codesFor(shiftedCommon(w)));
-        const double down = readCodes(codesFor(shiftedCommon(-w)));
-        const double loss = 1.0 - (up + down) / (2 * top);
+        loss = commonLoss(w);
         if (loss > 0.7 * target && loss < 1.4 * target) break;
         if (loss < target)
             lo = w;
         else
             hi = w;
+        if (hi > 0 && hi <= narrowest) break;  // steep already at the narrowest useful offset
         w = lo > 0 && hi > 0 ? std::sqrt(lo * hi) : (loss < target ? 2 * w : w / 2);
-        w = std::clamp(w, 1e-3, M_PI / 2);
+        w = std::clamp(w, narrowest, M_PI / 2);
     }
     commonWidthRad_ = w;
-    // The balance's slope against a known common offset: how far a balance says the centre is.
-    double slope = 0;
-    for (int r = 0; r < 2; ++r) slope += (edgeBalance(-w / 4) - edgeBalance(w / 4)) / (w / 2);
-    slope /= 2;
-    commonGainRad_ = slope > 0 ? 1.0 / slope : 0.0;
+    // The top's shape: loss growing as offset^p, measured at 1.5 w. The edge
+    // balance is then ln D(w - e) - ln D(-w - e) = 2 p loss e / w for a centre e away.
+    const double wider = commonLoss(1.5 * w);
+    loss = std::max(loss, 1e-9);
+    const double p = std::clamp(std::log(std::max(wider, loss) / loss) / std::log(1.5), 2.0, 2.0 * n_);
+    commonGainRad_ = w / (2 * p * loss);
+    if (std::getenv("HOLD_DEBUG"))
+        std::fprintf(stderr, "common width %g rad (narrowest %g), loss %g (target %g), at 1.5w %g, p %g, gain %g\n", w,
+                     narrowest, loss, target, wider, p, commonGainRad_);
 }
 
 double HoldLoop::centreCommon() {

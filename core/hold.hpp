@@ -57,6 +57,11 @@ struct HoldOptions {
     double ditherNoiseMultiple = 12;
     double edgeNoiseMultiple = 40;
     double maxProbeLossFraction = 0.02;
+    // A ring heading for an end of its range relocks once within this phase of
+    // it (when its alias lands clear of the other end): room for the
+    // neighbours, whose heaters a relock moves by their crosstalk (a few
+    // per cent of a period each).
+    double endMarginRad = 0.4;
     // Lost: the drop below lostFraction of the reference for lostAfterReadsPerRing
     // x N reads in a row. The hold then re-aligns once (fast) and carries on;
     // lost again at once, it ends.

@@ -53,6 +53,7 @@ void HoldLoop::noteLockReading(double drop) {
 
 void HoldLoop::lockCycle() {
     objective_.beginStage("hold");
+    const std::vector<double> before = drive_;
     // the wavelength direction first: after a step it may take a few balances
     for (int k = 0; k < 4; ++k)
         if (std::fabs(centreCommon()) < commonWidthRad_ / 3) break;
@@ -61,14 +62,27 @@ void HoldLoop::lockCycle() {
         fitRing(i, ringProbeRad(i), halfWidthRad_[i]);
         keepInRange(i);
     }
+    // where each ring is heading (relocks since are a period, not a motion)
+    if (velocity_.empty()) velocity_.assign(n_, 0.0);
+    for (int i = 0; i < n_; ++i) {
+        const double moved = drive_[i] - before[i];
+        if (std::fabs(moved * slope_[i]) < M_PI) velocity_[i] = 0.9 * velocity_[i] + 0.1 * moved;
+    }
 }
 
 void HoldLoop::keepInRange(int i) {
     const double u = drive_[i];
+    const double margin = options_.endMarginRad / slope_[i], period = kTwoPi / slope_[i];
+    const bool heading = !velocity_.empty();
+    // Early, while the ring still follows: within the margin of an end and
+    // heading there, when its alias lands clear of the other end. A relock
+    // moves the neighbours by their crosstalk; they need room too.
+    if (heading && u < margin && velocity_[i] < 0 && u + period < driveLimit_ - margin) return relock(i, true);
+    if (heading && u > driveLimit_ - margin && velocity_[i] > 0 && u - period > margin) return relock(i, false);
     if (u >= 0 && u <= driveLimit_) return;
     // held at the end while that costs little; beyond, the alias a period away
     const double deficitRad = slope_[i] * (u < 0 ? -u : u - driveLimit_);
-    if (deficitRad < phaseForLoss(options_.maxProbeLossFraction / 2, halfWidthRad_[i])) return;
+    if (deficitRad < phaseForLoss(ditherLoss(), halfWidthRad_[i])) return;
     relock(i, u < 0);
 }
 

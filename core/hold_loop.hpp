@@ -30,6 +30,7 @@ private:
     std::vector<double> drive_;         // where each ring is held (may sit just beyond an end)
     std::vector<double> slope_;         // rad of phase per unit drive
     std::vector<bool> periodKnown_;     // measured (an alias peak seen), not just fitted
+    std::vector<double> velocity_;      // each ring's drive change per cycle, smoothed
     std::vector<double> halfWidthRad_;  // each ring's loaded half-width at half drop, measured
     double commonWidthRad_ = 0;         // the edge probes' common-mode offset
     double commonGainRad_ = 0;          // rad of centre offset per unit of edge balance
@@ -56,6 +57,7 @@ private:
     std::vector<double> shiftedCommon(double phaseRad) const;
     double edgeBalance(double offsetRad);
     void measureCommonWidth();
+    double commonLoss(double offsetRad);
     // All rings by one phase towards the passband's centre; returns the move.
     double centreCommon();
     void lockCycle();

@@ -55,7 +55,7 @@ Outcome holdOnce(const Chip& chip, const std::string& drift, double seconds, boo
         const double shortfall = station.dropShortfallDb();
         if (stepAtS >= 0 && readsAtStep < 0 && station.timeS() >= stepAtS) readsAtStep = reads;
         if (readsAtStep >= 0 && out.stepRecoveryReads < 0 && shortfall <= 0.2) out.stepRecoveryReads = reads - readsAtStep;
-        if (trace && (reads % 100 == 0 || (station.timeS() > 0.5 && shortfall > 0.5))) {
+        if (trace && reads % 100 == 0) {
             std::printf("%8.3f s  T %+7.3f K  shortfall %7.3f dB  drop %.4f  %-16s codes", t,
                         station.temperatureChangeK(), shortfall, r.drop, stage.c_str());
             for (double c : codes) std::printf(" %3.0f", c);
