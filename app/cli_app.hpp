@@ -57,6 +57,7 @@ Command addTablesCommand(CLI::App& root);    // cli_tables.cpp
 Command addEmulateCommand(CLI::App& root);   // cli_emulate.cpp
 Command addPortsCommand(CLI::App& root);     // cli_ports.cpp
 Command addHoldCommand(CLI::App& root);      // cli_hold.cpp
+Command addApplyCommand(CLI::App& root);     // cli_apply.cpp
 
 // Runs a command's body and turns its errors into the exit codes, printing
 // "ringalign <command>: <reason>": bad arguments or input file 2, a device or

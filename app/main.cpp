@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
     addWindowOptions(root, gui);
     std::map<const CLI::App*, CommandBody> bodies;
     for (auto add : {addSpectrumCommand, addDesignCommand, addAlignCommand, addStudyCommand, addTablesCommand,
-                     addEmulateCommand, addPortsCommand, addHoldCommand}) {
+                     addEmulateCommand, addPortsCommand, addHoldCommand, addApplyCommand}) {
         const Command command = add(root);
         bodies[command.parser] = command.run;
     }

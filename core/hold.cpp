@@ -86,7 +86,11 @@ std::vector<double> HoldLoop::codesFor(const std::vector<double>& drives) const 
 
 double HoldLoop::readCodes(const std::vector<double>& codes) {
     if (paced_) {
-        clock_.waitUntilS(lastReadS_ + 1.0 / options_.maxReadsPerSecond);
+        // spaced to follow the drift, never faster than the budget allows on average since the lock began
+        const double budget = 1.0 / options_.maxReadsPerSecond;
+        const double spaced = lastReadS_ + std::max(readIntervalS_, budget);
+        const double average = locked_ ? lockStartS_ + result_.lockReads * budget : spaced;
+        clock_.waitUntilS(std::max(spaced, average));
         lastReadS_ = clock_.nowS();
     }
     objective_.setCodes(codes);

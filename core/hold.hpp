@@ -33,8 +33,12 @@ private:
 };
 
 struct HoldOptions {
-    // The read budget: reads are paced to at most this many per second.
+    // The read budget: on average since the lock began, at most this many
+    // reads per second. Within it the reads are spaced so the rings move about
+    // half a dither per cycle (slow drift, fewer reads, less probing), at
+    // most slowestReadIntervalS apart so a sudden step is seen soon.
     double maxReadsPerSecond = 1000;
+    double slowestReadIntervalS = 0.005;
     // Highest heater code the station's voltage limit allows (<= codeMax);
     // negative: codeMax.
     double codeLimit = -1;

@@ -54,6 +54,8 @@ void HoldLoop::noteLockReading(double drop) {
 void HoldLoop::lockCycle() {
     objective_.beginStage("hold");
     const std::vector<double> before = drive_;
+    const double startS = clock_.nowS();
+    const long readsAtStart = result_.reads;
     // the wavelength direction first: after a step it may take a few balances
     for (int k = 0; k < 4; ++k)
         if (std::fabs(centreCommon()) < commonWidthRad_ / 3) break;
@@ -64,16 +66,31 @@ void HoldLoop::lockCycle() {
     }
     // where each ring is heading (relocks since are a period, not a motion)
     if (velocity_.empty()) velocity_.assign(n_, 0.0);
+    double fastest = 0, finest = M_PI;
     for (int i = 0; i < n_; ++i) {
         const double moved = drive_[i] - before[i];
-        if (std::fabs(moved * slope_[i]) < M_PI) velocity_[i] = 0.9 * velocity_[i] + 0.1 * moved;
+        if (std::fabs(moved * slope_[i]) < M_PI) {
+            velocity_[i] = 0.9 * velocity_[i] + 0.1 * moved;
+            fastest = std::max(fastest, std::fabs(moved * slope_[i]));
+        }
+        finest = std::min(finest, ringProbeRad(i));
+    }
+    // Pace the reads so the rings move about half a dither per cycle: slow
+    // drift, few reads (each probe costs a little drop); fast drift, up to the budget.
+    const double cycleS = clock_.nowS() - startS;
+    const long cycleReads = result_.reads - readsAtStart;
+    if (cycleS > 0 && cycleReads > 0) {
+        phaseRateRadPerS_ = 0.8 * phaseRateRadPerS_ + 0.2 * fastest / cycleS;
+        const double wanted = phaseRateRadPerS_ > 0 ? finest / 2 / phaseRateRadPerS_ / cycleReads : 1.0;
+        readIntervalS_ = std::min(wanted, options_.slowestReadIntervalS);
     }
 }
 
 void HoldLoop::keepInRange(int i) {
     const double u = drive_[i];
     const double margin = options_.endMarginRad / slope_[i], period = kTwoPi / slope_[i];
-    const bool heading = !velocity_.empty();
+    // (only with a measured period: a sweep for the alias is no quick move)
+    const bool heading = !velocity_.empty() && periodKnown_[i];
     // Early, while the ring still follows: within the margin of an end and
     // heading there, when its alias lands clear of the other end. A relock
     // moves the neighbours by their crosstalk; they need room too.
@@ -93,11 +110,13 @@ void HoldLoop::relock(int i, bool upward) {
     const bool known = periodKnown_[i];
     if (known && (to < 0 || to > driveLimit_)) return;  // the range holds no alias here: held at the end
     objective_.beginStage("relock");
+    paced_ = false;  // as quickly as the station reads; the budget holds on average
     const long readsBefore = result_.reads;
     const double startS = clock_.nowS();
     if (known)
         drive_[i] = to;
     else if (!findAlias(i, from, upward)) {
+        paced_ = true;
         objective_.beginStage("hold");
         return;
     }
@@ -119,6 +138,8 @@ void HoldLoop::relock(int i, bool upward) {
         slope_[i] = kTwoPi / measured;
         periodKnown_[i] = true;
     }
+    paced_ = true;
+    lastReadS_ = clock_.nowS();
     result_.relocks.push_back({i, startS - lockStartS_, upward, result_.reads - readsBefore});
     if (options_.relocked) options_.relocked(i);
     objective_.beginStage("hold");
@@ -143,6 +164,9 @@ bool HoldLoop::findAlias(int i, double from, bool upward) {
     size_t best = 0;
     for (size_t k = 1; k < sweep.size() && k < settings.size(); ++k)
         if (sweep[k].drop > sweep[best].drop) best = k;
+    objective_.setCodes(codesFor(drive_));
+    if (sweep.empty() || sweep[best].drop < options_.lostFraction * result_.referenceDrop)
+        return false;  // no alias there that lights the filter: the ring stays at its end
     drive_[i] = driveOf(settings[best]);
     objective_.setCodes(codesFor(drive_));
     return true;

@@ -39,6 +39,8 @@ private:
     double lastReadS_ = -1e300;
     long lowRun_ = 0, lowRunLimit_ = 0;
     double lockStartS_ = 0;
+    double readIntervalS_ = 0;          // between paced reads: what the drift needs (>= the budget's)
+    double phaseRateRadPerS_ = 0;       // how fast the rings move, smoothed
 
     // One paced read at these codes; counts it and watches for a lost filter.
     double readCodes(const std::vector<double>& codes);

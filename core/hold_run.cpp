@@ -226,7 +226,8 @@ SessionSettings sessionSettings(const std::string& sessionPath, int ringCount) {
     } else if (!s.reads.empty()) {
         out.codes = s.reads.back().codes;  // a journal cut off: where the run last was
     }
-    if (static_cast<int>(out.codes.size()) != ringCount)
+    if (out.codes.empty()) throw InputError(sessionPath + ": holds no heater codes");
+    if (ringCount > 0 && static_cast<int>(out.codes.size()) != ringCount)
         throw InputError(sessionPath + ": holds " + std::to_string(out.codes.size()) + " heater codes, the station has " +
                          std::to_string(ringCount) + " rings");
     for (double c : out.codes)
@@ -236,7 +237,7 @@ SessionSettings sessionSettings(const std::string& sessionPath, int ringCount) {
         if (k.contains("full_scale_phase_rad") && k["full_scale_phase_rad"].is_array())
             for (const json& v : k["full_scale_phase_rad"])
                 if (v.is_number()) out.fullScalePhaseRad.push_back(v.get<double>());
-        if (static_cast<int>(out.fullScalePhaseRad.size()) != ringCount) out.fullScalePhaseRad.clear();
+        if (out.fullScalePhaseRad.size() != out.codes.size()) out.fullScalePhaseRad.clear();
     }
     return out;
 }

@@ -58,7 +58,7 @@ struct HoldRun {
 HoldRun runHold(Station& station, const HoldRunOptions& options);
 
 // The codes and heater calibration a session's result holds (a hold's or an
-// alignment's); InputError when it has no codes for this many rings.
+// alignment's); InputError when it has none, or (ringCount > 0) not one per ring.
 struct SessionSettings {
     std::vector<double> codes;
     std::vector<double> fullScalePhaseRad;  // empty when the session has none
