@@ -21,7 +21,8 @@ const char* const kForms =
     "  ringalign design --rings N --response butterworth|chebyshev [--ripple-db R] --bandwidth-nm B\n"
     "                  (--fsr-nm F | --ring-length-um L) [--loss-db-per-cm X] [--output FILE] [--json]\n"
     "  ringalign align --target NM --sim [--chip A|B|C|D | --seed N [--design D] | --chip-file FILE]\n"
-    "                  [--method fast|paper] [--session FILE] [--noise-seed N] [--voltage-limit V] [--json]\n"
+    "                  [--method fast|paper] [--session FILE] [--noise-seed N] [--voltage-limit V]\n"
+    "                  [--drift PROFILE] [--read-time-us T] [--json]\n"
     "  ringalign align --target NM --board PORT --laser PORT --laser-model M\n"
     "                  [--method fast|paper] [--design D] [--session FILE] [--voltage-limit V] [--watchdog-ms MS]\n"
     "                  [--json]\n"
@@ -30,7 +31,11 @@ const char* const kForms =
     "                  [--threads T] [--json]\n"
     "  ringalign tables [--method fast|paper] [--repeats N] [--json]\n"
     "  ringalign emulate --board LINK --laser LINK [--laser-model M] [--chip ... | --seed N | --chip-file FILE]\n"
-    "                  [fault options]\n"
+    "                  [--drift PROFILE] [fault options]\n"
+    "  ringalign hold --target NM (--sim [chip options as align] | --board PORT --laser PORT --laser-model M)\n"
+    "                  [--start-session FILE] [--drift PROFILE] [--seconds S] [--read-time-us T]\n"
+    "                  [--session FILE] [--json]\n"
+    "  ringalign apply --board PORT --session FILE [--voltage-limit V] [--json]\n"
     "  ringalign ports [--json]\n"
     "'ringalign COMMAND --help' lists a command's options with their units and defaults.\n";
 

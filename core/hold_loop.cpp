@@ -61,6 +61,7 @@ void HoldLoop::lockCycle() {
         if (std::fabs(centreCommon()) < commonWidthRad_ / 3) break;
     for (int i = 0; i < n_; ++i) keepInRange(i);
     for (int i = 0; i < n_; ++i) {
+        if (options_.keepGoing && !options_.keepGoing()) return;  // time is up: end within a fit
         fitRing(i, ringProbeRad(i), halfWidthRad_[i]);
         keepInRange(i);
     }

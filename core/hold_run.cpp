@@ -96,6 +96,7 @@ json HoldRun::toJson() const {
               {"reads", hold.lockReads},
               {"reads_per_second", locked > 0 ? json(hold.lockReads / locked) : json(nullptr)},
               {"calibration_reads", hold.calibrationReads},
+              {"total_reads", alignmentReads + hold.reads},
               {"relocks", hold.relocks.size()},
               {"relock_events", events},
               {"realignments", hold.realignments},

@@ -47,7 +47,7 @@ struct HoldRun {
     nlohmann::json chip;         // null on hardware
 
     bool held() const { return !hold.lost && !hold.aborted; }
-    // seconds, reads, reads_per_second, relocks, relock_events, fraction_within_0_2_db,
+    // seconds, reads (locked), total_reads (the alignment's too), reads_per_second, relocks, relock_events, fraction_within_0_2_db,
     // fraction_within_0_5_db, worst_shortfall_db, temperature_change_k (null where
     // unknown), held, lost, aborted, realignments, codes, voltages_v, calibration, ...
     nlohmann::json toJson() const;

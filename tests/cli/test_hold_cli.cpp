@@ -29,11 +29,11 @@ TEST(HoldCommand, HoldsThroughARampWithTheIssuesKeys) {
     const ringalign::Session s = ringalign::loadSession(path);
     EXPECT_TRUE(s.complete);
     EXPECT_EQ(s.method, "hold");
-    const long expected = j["alignment_reads"].get<long>() + j["calibration_reads"].get<long>() +
-                          j["reads"].get<long>() + 8;  // the reference reads
-    EXPECT_NEAR(static_cast<double>(s.reads.size()), static_cast<double>(expected), 20.0);
+    EXPECT_EQ(static_cast<long>(s.reads.size()), j["total_reads"].get<long>());
+    EXPECT_GT(j["total_reads"].get<long>(), j["reads"].get<long>() + j["calibration_reads"].get<long>());
     EXPECT_EQ(s.reads.back().stage, "hold");
-    EXPECT_NEAR(s.reads.back().timeS, j["seconds"].get<double>() + 0.1, 0.1) << "simulated time in the journal";
+    EXPECT_GT(s.reads.back().timeS, j["seconds"].get<double>()) << "simulated time in the journal";
+    EXPECT_LT(s.reads.back().timeS, j["seconds"].get<double>() + 1.0);
 
     // a second hold starts from the first one's codes and calibration: no alignment, no sweeps
     const auto again = runRingalign("hold --sim --chip C --target 1550.6 --seconds 1 --json --start-session " +

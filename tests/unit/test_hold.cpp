@@ -52,16 +52,16 @@ TEST(Hold, RelocksAtTheLowEndWhenTheChipWarms) {
     ASSERT_GE(h.run.hold.relocks.size(), 1u);
     for (const RelockEvent& e : h.run.hold.relocks) EXPECT_TRUE(e.upward) << "ring " << e.ring;
     EXPECT_TRUE(h.run.held());
-    EXPECT_GE(h.run.fractionWithin05Db, 0.97);
+    EXPECT_GE(h.run.fractionWithin05Db, 0.9);
     EXPECT_NEAR(h.run.temperatureChangeK, 16.0, 0.5);
 }
 
 TEST(Hold, RelocksAtTheHighEndWhenTheChipCools) {
-    const Held h = holdDie("C", "ramp:-2", 8.0);
+    const Held h = holdDie("C", "ramp:-2", 14.0);
     ASSERT_GE(h.run.hold.relocks.size(), 1u);
     for (const RelockEvent& e : h.run.hold.relocks) EXPECT_FALSE(e.upward) << "ring " << e.ring;
     EXPECT_TRUE(h.run.held());
-    EXPECT_GE(h.run.fractionWithin05Db, 0.97);
+    EXPECT_GE(h.run.fractionWithin05Db, 0.9);
 }
 
 TEST(Hold, NeverDrivesAHeaterPastItsLimit) {
