@@ -66,6 +66,9 @@ struct HoldOptions {
     // neighbours, whose heaters a relock moves by their crosstalk (a few
     // per cent of a period each).
     double endMarginRad = 0.4;
+    // A neighbour's move after a relock, as a fraction of the jump, is taken
+    // as their crosstalk (and applied ahead of the next jump) when below this.
+    double maxCrosstalk = 0.2;
     // Lost: the drop below lostFraction of the reference for lostAfterReadsPerRing
     // x N reads in a row. The hold then re-aligns once (fast) and carries on;
     // lost again at once, it ends.

@@ -18,9 +18,11 @@ HoldResult HoldLoop::run() {
     try {
         measureReference();
         if (slope_.empty()) calibrate();
+        crosstalk_.assign(n_, std::vector<double>(n_, 0.0));
         objective_.beginStage("hold");
         paced_ = true;
         lastReadS_ = clock_.nowS();
+        recentre();
         // two rounds of fits measure every ring's width at the aligned point, then the common mode's
         for (int pass = 0; pass < 2; ++pass)
             for (int i = 0; i < n_; ++i) {
@@ -105,21 +107,32 @@ void HoldLoop::keepInRange(int i) {
 }
 
 void HoldLoop::relock(int i, bool upward) {
+    const long readsBefore = result_.reads;
+    const double startS = clock_.nowS();
+    if (!moveToAlias(i, upward)) return;
+    result_.relocks.push_back({i, startS - lockStartS_, upward, result_.reads - readsBefore});
+    if (options_.relocked) options_.relocked(i);
+}
+
+bool HoldLoop::moveToAlias(int i, bool upward) {
     const double period = kTwoPi / slope_[i];
     const double from = drive_[i];
     const double to = from + (upward ? period : -period);
     const bool known = periodKnown_[i];
-    if (known && (to < 0 || to > driveLimit_)) return;  // the range holds no alias here: held at the end
+    if (known && (to < 0 || to > driveLimit_)) return false;  // the range holds no alias here: held at the end
     objective_.beginStage("relock");
     paced_ = false;  // as quickly as the station reads; the budget holds on average
-    const long readsBefore = result_.reads;
-    const double startS = clock_.nowS();
-    if (known)
+    const std::vector<double> neighboursBefore = drive_;
+    const double jumpRad = upward ? kTwoPi : -kTwoPi;
+    if (known) {
         drive_[i] = to;
-    else if (!findAlias(i, from, upward)) {
+        // what this ring's last jumps did to its neighbours through crosstalk, taken out ahead
+        for (int j : {i - 1, i + 1})
+            if (j >= 0 && j < n_) drive_[j] -= crosstalk_[j][i] * jumpRad / slope_[j];
+    } else if (!findAlias(i, from, upward)) {
         paced_ = true;
         objective_.beginStage("hold");
-        return;
+        return false;
     }
     // Ring i first: a jump by a period measured a little off lands beside the
     // peak, so one wide fit, then narrow ones.
@@ -131,19 +144,38 @@ void HoldLoop::relock(int i, bool upward) {
     for (int pass = 0; pass < 2; ++pass)
         for (int j : {i - 1, i + 1, i})
             if (j >= 0 && j < n_) fitRing(j, ringProbeRad(j), halfWidthRad_[j]);
-    // the jump as measured is this heater's period
+    // the jump as measured is this heater's period; the neighbours' moves, its crosstalk into them
     const double measured = std::fabs(drive_[i] - from);
     const double lo = known ? 0.8 * period : 0.9 * kTwoPi / options_.maxFullScalePhaseRad;
     const double hi = known ? 1.25 * period : 1.1 * kTwoPi / options_.minFullScalePhaseRad;
     if (measured > lo && measured < hi) {
         slope_[i] = kTwoPi / measured;
         periodKnown_[i] = true;
+        for (int j : {i - 1, i + 1})
+            if (j >= 0 && j < n_) {
+                const double x = -(drive_[j] - neighboursBefore[j]) * slope_[j] / jumpRad;
+                if (x > 0 && x < options_.maxCrosstalk) crosstalk_[j][i] = x;
+            }
     }
     paced_ = true;
     lastReadS_ = clock_.nowS();
-    result_.relocks.push_back({i, startS - lockStartS_, upward, result_.reads - readsBefore});
-    if (options_.relocked) options_.relocked(i);
     objective_.beginStage("hold");
+    return true;
+}
+
+void HoldLoop::recentre() {
+    // Each ring on the branch with the most room to either end: the lock can
+    // then follow the widest swing before it must relock.
+    for (int i = 0; i < n_; ++i) {
+        if (!periodKnown_[i]) continue;
+        const double u = drive_[i], period = kTwoPi / slope_[i];
+        auto room = [&](double d) { return d < 0 || d > driveLimit_ ? -1.0 : std::min(d, driveLimit_ - d); };
+        const double margin = options_.endMarginRad / slope_[i];
+        if (room(u + period) > room(u) + margin)
+            moveToAlias(i, true);
+        else if (room(u - period) > room(u) + margin)
+            moveToAlias(i, false);
+    }
 }
 
 bool HoldLoop::findAlias(int i, double from, bool upward) {

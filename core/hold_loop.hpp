@@ -30,6 +30,7 @@ private:
     std::vector<double> drive_;         // where each ring is held (may sit just beyond an end)
     std::vector<double> slope_;         // rad of phase per unit drive
     std::vector<bool> periodKnown_;     // measured (an alias peak seen), not just fitted
+    std::vector<std::vector<double>> crosstalk_;  // [j][i]: ring j's phase per ring i's, learnt at relocks
     std::vector<double> velocity_;      // each ring's drive change per cycle, smoothed
     std::vector<double> halfWidthRad_;  // each ring's loaded half-width at half drop, measured
     double commonWidthRad_ = 0;         // the edge probes' common-mode offset
@@ -66,6 +67,8 @@ private:
     // A ring whose drive left its range: to the alias one period away.
     void keepInRange(int ring);
     void relock(int ring, bool upward);
+    bool moveToAlias(int ring, bool upward);
+    void recentre();
     bool lostForGood();
     void noteLockReading(double drop);
 };
