@@ -38,6 +38,7 @@
 #include "detuning_map.hpp"
 #include "filter_design.hpp"
 #include "hardware_station.hpp"
+#include "heater_question.hpp"
 #include "laser.hpp"
 #include "metrics.hpp"
 #include "plots.hpp"
@@ -142,8 +143,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
 MainWindow::~MainWindow() {
     worker_->requestAbort();
-    // The worker leaves the heaters safe before the thread stops.
-    QMetaObject::invokeMethod(worker_, [w = worker_] { w->disconnectStation(); }, Qt::BlockingQueuedConnection);
+    // The worker leaves the heaters safe (or as they are, if asked at close) before the thread stops.
+    QMetaObject::invokeMethod(
+        worker_, [w = worker_, keep = keepHeatersOnClose_] { w->disconnectStation(keep); },
+        Qt::BlockingQueuedConnection);
     workerThread_.quit();
     workerThread_.wait();
     delete worker_;
@@ -327,7 +330,10 @@ QWidget* MainWindow::buildControls() {
         });
     });
     connect(disconnectButton_, &QPushButton::clicked, this, [this] {
-        QMetaObject::invokeMethod(worker_, [w = worker_] { w->disconnectStation(); });
+        const HeaterChoice choice = askAboutHeaters(this, heaterVoltagesNow(), "Disconnect");
+        if (choice == HeaterChoice::Cancel) return;
+        const bool keep = choice == HeaterChoice::Keep;
+        QMetaObject::invokeMethod(worker_, [w = worker_, keep] { w->disconnectStation(keep); });
     });
     connect(alignButton_, &QPushButton::clicked, this, &MainWindow::startAlignment);
     connect(abortButton_, &QPushButton::clicked, this, &MainWindow::abortAlignment);
@@ -477,9 +483,24 @@ void MainWindow::saveSettings() const {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
-    if (running_) worker_->requestAbort();
+    if (running_) {
+        worker_->requestAbort();  // an aborted run leaves the heaters at 0 V
+    } else if (station_.connected) {
+        const HeaterChoice choice = askAboutHeaters(this, heaterVoltagesNow(), "Close");
+        if (choice == HeaterChoice::Cancel) {
+            event->ignore();
+            return;
+        }
+        keepHeatersOnClose_ = choice == HeaterChoice::Keep;
+    }
     saveSettings();
     event->accept();
+}
+
+std::vector<double> MainWindow::heaterVoltagesNow() {
+    std::vector<double> volts;
+    QMetaObject::invokeMethod(worker_, [&] { volts = worker_->heaterVoltages(); }, Qt::BlockingQueuedConnection);
+    return volts;
 }
 
 void MainWindow::refreshPorts() {

@@ -79,6 +79,9 @@ signals:
 
 protected:
     void closeEvent(QCloseEvent* event) override;
+    // The worker's heater voltages (blocking; the worker is idle when asked).
+    std::vector<double> heaterVoltagesNow();
+    bool keepHeatersOnClose_ = false;
 
 private:
     QWidget* buildControls();

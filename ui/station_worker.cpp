@@ -107,7 +107,7 @@ void StationWorker::attach(std::unique_ptr<Station> station, const QString& how)
     emit connected(info());
 }
 
-void StationWorker::releaseStation(const QString& reason) {
+void StationWorker::releaseStation(const QString& reason, bool keepHeaters) {
     std::unique_ptr<Station> old;
     {
         QMutexLocker lock(&stationMutex_);
@@ -116,8 +116,15 @@ void StationWorker::releaseStation(const QString& reason) {
     if (!old) return;
     try {
         old->clearAbort();
-        old->safeState();
-        logLine(QString("%1: heaters set to 0 V").arg(QString::fromStdString(old->description())));
+        if (keepHeaters) {
+            old->applySettings();  // the board holds these; closing it switches its watchdog off
+            QStringList volts;
+            for (double v : old->voltagesV()) volts << QString::number(v, 'f', 3);
+            logLine(QString("%1: heaters kept at %2 V").arg(QString::fromStdString(old->description()), volts.join(", ")));
+        } else {
+            old->safeState();
+            logLine(QString("%1: heaters set to 0 V").arg(QString::fromStdString(old->description())));
+        }
     } catch (const std::exception& e) {
         logLine(QString("%1: could not set the heaters safe: %2").arg(QString::fromStdString(old->description()), e.what()));
     }
@@ -168,7 +175,12 @@ void StationWorker::connectHardware(const QString& boardPort, const QString& las
     }
 }
 
-void StationWorker::disconnectStation() { releaseStation(QString()); }
+void StationWorker::disconnectStation(bool keepHeaters) { releaseStation(QString(), keepHeaters); }
+
+std::vector<double> StationWorker::heaterVoltages() {
+    QMutexLocker lock(&stationMutex_);
+    return station_ ? station_->voltagesV() : std::vector<double>{};
+}
 
 void StationWorker::measureSpectrum(double centerNm) {
     if (!station_) {

@@ -41,7 +41,11 @@ public slots:
     // voltageLimitV: the heaters' limit on top of the board's own; watchdogMs: 0 off.
     void connectHardware(const QString& boardPort, const QString& laserPort, const QString& laserModel,
                          double voltageLimitV, int watchdogMs);
-    void disconnectStation();
+    // keepHeaters: leave them as they are (a board keeps its codes, watchdog
+    // off); otherwise every heater to 0 V first.
+    void disconnectStation(bool keepHeaters = false);
+    // The heater voltages now (call blocking while no run goes on).
+    std::vector<double> heaterVoltages();
     // sessionPath: where runAlignment journals the run while it goes on (a crash
     // loses nothing) and writes the finished session.
     void align(double targetNm, const QString& method, const QString& sessionPath);
@@ -61,7 +65,7 @@ signals:
 
 private:
     void attach(std::unique_ptr<Station> station, const QString& how);
-    void releaseStation(const QString& reason);
+    void releaseStation(const QString& reason, bool keepHeaters = false);
     StationInfo info() const;
     void observe(const AlignmentProgress& progress);
     void emitSnapshot();
