@@ -55,11 +55,16 @@ struct FastOptions {
         // Readings per ring, evenly in heater power, when the slope is unknown
         // and settings are continuous (the fit needs the slope too).
         int samplesUnknownSlope = 20;
-        // Integer codes: on-board sweeps, a coarse one over the whole range in
-        // steps of this many codes, then a fine one over one coarse step either
-        // side of the dip nearest home.
-        int coarseStepCodes = 8;
-        int fineStepCodes = 2;
+        // Integer codes: a coarse sweep of this many readings over the whole
+        // range, evenly in heater power (so evenly in phase: a resonance is as
+        // likely anywhere in the period), then a fine one of fineSamples
+        // readings over one coarse spacing either side of the feature nearest home.
+        int coarseSamples = 32;
+        int fineSamples = 9;
+        // Thermal crosstalk between neighbouring heaters: moving a ring's
+        // heater shifts the ring before it by about this times the same
+        // drive, so the pass's sweeps take that ring's heater back as much.
+        double neighbourCrosstalkGuess = 0.03;
         // Coarse minima at least this fraction as deep as the deepest are the
         // same resonance one period apart (their spacing gives the slope).
         double aliasDepthFraction = 0.9;

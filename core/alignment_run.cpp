@@ -20,8 +20,8 @@ json alignmentParametersJson(const AlignmentOptions& options) {
                       {"nelder_mead_initial_step_fraction", options.paper.nelderMeadInitialStepFraction}};
     else  // the settings a user would change; the rest are FastOptions' documented defaults
         p["fast"] = {{"home_drive_fraction", options.fast.through.homeDriveFraction},
-                     {"through_coarse_step_codes", options.fast.through.coarseStepCodes},
-                     {"through_fine_step_codes", options.fast.through.fineStepCodes},
+                     {"through_coarse_samples", options.fast.through.coarseSamples},
+                     {"through_fine_samples", options.fast.through.fineSamples},
                      {"max_cycles", options.fast.cycles.maxCycles},
                      {"max_joint_steps", options.fast.joint.maxSteps},
                      {"max_polish_passes", options.fast.polish.maxPasses},

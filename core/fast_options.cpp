@@ -17,8 +17,10 @@ void validateThrough(const FastOptions::ThroughPass& t) {
     require(t.homeDriveFraction > 0 && t.homeDriveFraction < 1, "through.homeDriveFraction must be in (0, 1)");
     require(t.samplesKnownSlope >= 5, "through.samplesKnownSlope must be at least 5 (a ratio of sinusoids has 5 terms)");
     require(t.samplesUnknownSlope >= 6, "through.samplesUnknownSlope must be at least 6 (5 terms and the slope)");
-    require(t.coarseStepCodes >= 1 && t.fineStepCodes >= 1, "through sweep steps must be at least one code");
-    require(t.fineStepCodes <= t.coarseStepCodes, "through.fineStepCodes must not exceed through.coarseStepCodes");
+    require(t.coarseSamples >= 8, "through.coarseSamples must be at least 8 (the range holds more than a period)");
+    require(t.neighbourCrosstalkGuess >= 0 && t.neighbourCrosstalkGuess < 1,
+            "through.neighbourCrosstalkGuess must be in [0, 1)");
+    require(t.fineSamples >= 3, "through.fineSamples must be at least 3 (a parabola through the feature)");
     require(t.aliasDepthFraction > 0 && t.aliasDepthFraction <= 1, "through.aliasDepthFraction must be in (0, 1]");
     require(t.splitDepthFraction > 0 && t.splitDepthFraction <= 1, "through.splitDepthFraction must be in (0, 1]");
     require(t.splitDetuneDrive > 0 && t.splitDetuneDrive < 1, "through.splitDetuneDrive must be in (0, 1)");

@@ -20,6 +20,8 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
     // the through pass (or the first drop cycle) has measured it.
     slopeRad_.assign(rings_, power_ ? 0.0 : kTwoPi);
     halfWidthRad_.assign(rings_, 0.0);
+    throughSign_.assign(rings_, 1.0);
+    crosstalkEstimate_ = options.through.neighbourCrosstalkGuess;
     codes_ = obj_.codes();
     if (options.model.design) model_.emplace(*options.model.design);
     // The best reading of the attempt under way (the scaffold keeps the run's).

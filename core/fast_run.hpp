@@ -77,6 +77,8 @@ private:
     // The coarse sweep of one ring over its whole range and the dips it shows.
     struct CoarseDips {
         Samples coarse;
+        // +1: the resonance is a through dip; -1: a bump (throughFeatureSign)
+        double sign = 1.0;
         std::vector<double> dipDrive;  // the ring's resonance and its aliases, in drive
         int reference = -1;            // the coarse sample taken as the resonance
         bool split = false;            // a dip of some depth that is no alias (ThroughPass::splitDepthFraction)
@@ -138,7 +140,11 @@ private:
     // through pass
     void throughStep(int ring);
     void throughDipStep(int ring);
-    CoarseDips coarseDips(int ring, int top, int coarseStep);
+    Samples fineFeature(int ring, double centreDrive, int top);
+    double compensatedNeighbour(int ring, double setting) const;
+    CoarseDips coarseDips(int ring, int top);
+    // Readings of ring `ring` at `count` settings evenly in drive over [fromDrive, toDrive].
+    Samples sweepDrive(int ring, double fromDrive, double toDrive, int count, int top);
     // drop cycles: one ring; returns how far it moved (codes or phase)
     double dropStep(int ring, bool wide);
     // joint step
@@ -184,6 +190,14 @@ private:
     bool integer_;
     bool power_ = false;
     std::vector<double> slopeRad_;  // phase per unit drive, per ring
+    std::vector<double> throughSign_;  // per ring: +1 its resonance is a through dip, -1 a bump
+    double fineSetting_ = 0;           // fineFeature's result
+    // neighbour heater crosstalk, as a ring's drive per neighbour's drive
+    // (ThroughPass::neighbourCrosstalkGuess)
+    double crosstalkEstimate_ = 0;
+    struct PassStart {  // the swept ring's and the ring before it's drive as its step began
+        double ringDrive = 0, neighbourDrive = 0, neighbourTopDrive = 1;
+    } passStart_;
     // Each ring's half-width at half drop as its last drop fit measured it
     // (0: not yet); the joint and centring stages scale their probes by it.
     std::vector<double> halfWidthRad_;
@@ -211,6 +225,12 @@ private:
 
 // The middle value (the upper of the two middle ones for an even count).
 double upperMedian(std::vector<double> values);
+// +1 when the through's narrow feature along a sweep is a dip, -1 when it is a
+// bump: with the rings before it on resonance, a ring's resonance can raise
+// the through (the chain before it then reflects). A ratio of sinusoids spends
+// less than half its period on the side of its mid-level where its narrow
+// extremum lies. `drive` increasing.
+double throughFeatureSign(const std::vector<double>& drive, const std::vector<double>& thru);
 // The vertex of the parabola through three points, within their span (x1 if not convex).
 double parabolaVertex(double x0, double x1, double x2, double y0, double y1, double y2);
 

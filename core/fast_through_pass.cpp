@@ -67,15 +67,44 @@ void FastRun::throughStep(int ring) {
     moveRing(ring, setting, samples);
 }
 
-FastRun::CoarseDips FastRun::coarseDips(int ring, int top, int coarseStep) {
-    CoarseDips d;
+// Ring `ring`'s heater warms the ring before it (thermal crosstalk), which the
+// pass has put on its feature: every setting of a sweep takes that ring's
+// heater back by the estimated crosstalk times the same drive (heaters alike),
+// so the chain before the swept ring stays tuned.
+double FastRun::compensatedNeighbour(int ring, double setting) const {
+    const double shift = crosstalkEstimate_ * (drive(setting) - passStart_.ringDrive);
+    const double neighbour = std::clamp(passStart_.neighbourDrive - shift, 0.0, passStart_.neighbourTopDrive);
+    return integer_ ? std::round(codeForDrive(neighbour)) : codeForDrive(neighbour);
+}
+
+FastRun::Samples FastRun::sweepDrive(int ring, double fromDrive, double toDrive, int count, int top) {
     const std::vector<double> lineCentre = codes_;
-    d.coarse = sweepLine(ring, 0, top, coarseStep);
+    Samples samples;
+    for (int k = 0; k < count; ++k) {
+        const double s = fromDrive + (toDrive - fromDrive) * k / std::max(1, count - 1);
+        std::vector<double> request = codes_;
+        request[ring] = std::clamp(std::round(codeForDrive(s)), 0.0, static_cast<double>(top));
+        if (samples.has(request[ring])) continue;
+        if (ring > 0) request[ring - 1] = compensatedNeighbour(ring, request[ring]);
+        std::vector<double> applied;
+        const Reading r = readAt(request, &applied);
+        if (samples.has(applied[ring])) continue;
+        samples.add(applied[ring], drive(applied[ring]), r);
+    }
     codes_ = lineCentre;
+    haveCurrent_ = false;
+    return samples;
+}
+
+FastRun::CoarseDips FastRun::coarseDips(int ring, int top) {
+    CoarseDips d;
+    d.coarse = sweepDrive(ring, 0.0, drive(top), opt_.through.coarseSamples, top);
     const Samples& coarse = d.coarse;
     const int m = static_cast<int>(coarse.code.size());
     if (m < 3) return d;
-    const std::vector<double> thru = thruOf(coarse);
+    d.sign = throughFeatureSign(coarse.drive, thruOf(coarse));
+    std::vector<double> thru = thruOf(coarse);
+    for (double& t : thru) t *= d.sign;  // the feature as a dip from here on
     const double background = upperMedian(thru);
     const int deepest = static_cast<int>(std::min_element(thru.begin(), thru.end()) - thru.begin());
     const double depth = background - thru[deepest];
@@ -127,17 +156,16 @@ FastRun::CoarseDips FastRun::coarseDips(int ring, int top, int coarseStep) {
 }
 
 void FastRun::throughDipStep(int ring) {
-    const int coarseStep = std::max(1, opt_.through.coarseStepCodes);
-    const int fineStep = std::max(1, opt_.through.fineStepCodes);
     const int top = static_cast<int>(topSetting(ring));
-    CoarseDips dips = coarseDips(ring, top, coarseStep);
+    if (ring > 0) passStart_ = {drive(codes_[ring]), drive(codes_[ring - 1]), drive(topSetting(ring - 1))};
+    CoarseDips dips = coarseDips(ring, top);
     // ring 1 only: a later ring's sweep has tuned rings before it, whose own
     // features are legitimate second dips (ThroughPass::splitDepthFraction)
     if (dips.split && ring == 0 && rings_ > 1) {
         const double before = codes_[1];
         const double s = drive(before), d = opt_.through.splitDetuneDrive, top1 = drive(topSetting(1));
         setRingAndApply(1, settingForDrive(s + d <= top1 ? s + d : std::max(0.0, s - d)));
-        CoarseDips detuned = coarseDips(ring, top, coarseStep);
+        CoarseDips detuned = coarseDips(ring, top);
         if (!detuned.split)
             dips = std::move(detuned);
         else
@@ -147,7 +175,6 @@ void FastRun::throughDipStep(int ring) {
     const Samples& coarse = dips.coarse;
     const std::vector<double>& dipDrive = dips.dipDrive;
     const int reference = dips.reference;
-    const std::vector<double> lineCentre = codes_;
     if (dipDrive.size() >= 2) {
         // neighbouring dips one period apart
         double spacing = std::numeric_limits<double>::infinity();
@@ -165,18 +192,47 @@ void FastRun::throughDipStep(int ring) {
             chosen = std::round(c);
         }
     }
-    const int first = std::max(0, static_cast<int>(chosen) - coarseStep);
-    const int last = std::min(top, static_cast<int>(chosen) + coarseStep);
-    const Samples fine = sweepLine(ring, first, last, fineStep);
-    codes_ = lineCentre;
-    const std::vector<double> fineThru = thruOf(fine);
+    throughSign_[ring] = dips.sign;
+    const Samples fine = fineFeature(ring, drive(chosen), top);
+    const double setting = fine.code.empty() ? chosen : fineSetting_;
+    if (ring > 0) codes_[ring - 1] = compensatedNeighbour(ring, setting);
+    moveRing(ring, setting, fine);
+}
+
+// The fine sweep: one coarse spacing either side of centreDrive, evenly in
+// drive; fineSetting_ is the feature's vertex.
+FastRun::Samples FastRun::fineFeature(int ring, double centreDrive, int top) {
+    const double spacing = drive(top) / std::max(1, opt_.through.coarseSamples - 1);
+    const Samples fine = sweepDrive(ring, std::max(0.0, centreDrive - spacing),
+                                    std::min(drive(top), centreDrive + spacing), opt_.through.fineSamples, top);
+    std::vector<double> feature = thruOf(fine);
+    for (double& t : feature) t *= throughSign_[ring];
     const int n = static_cast<int>(fine.code.size());
-    const int low = static_cast<int>(std::min_element(fineThru.begin(), fineThru.end()) - fineThru.begin());
+    if (n == 0) return fine;
+    const int low = static_cast<int>(std::min_element(feature.begin(), feature.end()) - feature.begin());
     double setting = fine.code[low];
     if (low > 0 && low < n - 1)
-        setting = std::round(parabolaVertex(fine.code[low - 1], fine.code[low], fine.code[low + 1], fineThru[low - 1], fineThru[low], fineThru[low + 1]));
-    setting = std::clamp(setting, 0.0, static_cast<double>(top));
-    moveRing(ring, setting, fine);
+        setting = std::round(codeForDrive(parabolaVertex(fine.drive[low - 1], fine.drive[low], fine.drive[low + 1],
+                                                         feature[low - 1], feature[low], feature[low + 1])));
+    fineSetting_ = std::clamp(setting, 0.0, static_cast<double>(top));
+    return fine;
+}
+
+double throughFeatureSign(const std::vector<double>& drive, const std::vector<double>& thru) {
+    const int m = static_cast<int>(thru.size());
+    if (m < 3) return 1.0;
+    const auto [low, high] = std::minmax_element(thru.begin(), thru.end());
+    const double mid = 0.5 * (*low + *high);
+    double below = 0, total = 0;
+    for (int k = 0; k < m; ++k) {  // each reading stands for half the way to its neighbours
+        const double w = 0.5 * (drive[std::min(k + 1, m - 1)] - drive[std::max(k - 1, 0)]);
+        total += w;
+        if (thru[k] < mid) below += w;
+    }
+    if (!(total > 0)) return 1.0;
+    // a sinusoid spends half its period either side: only a clear difference
+    // (more than the sampling's own resolution) says bump
+    return below / total > 0.5 + 2.0 / m ? -1.0 : 1.0;
 }
 
 double parabolaVertex(double x0, double x1, double x2, double y0, double y1, double y2) {

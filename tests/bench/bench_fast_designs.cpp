@@ -96,6 +96,10 @@ int main(int argc, char** argv) {
                 std::printf("  failed: %s (%s), start %d: reads %ld, %s %.3g\n", rd.design.name.c_str(),
                             rd.flat ? "flat" : "rippled", s, r.reads, hardware ? "shortfall dB" : "phase error rad",
                             error);
+                std::printf("      band %.3g of the FSR %.3g nm, loss %.3g dB/cm, kappa", rd.spec.bandwidth3dbNm / rd.achieved.fsrNm,
+                            rd.achieved.fsrNm, rd.design.lossDbPerCm);
+                for (double k : rd.design.kappa) std::printf(" %.3g", k);
+                std::printf("\n");
                 for (const StageSummary& st : r.stages)
                     std::printf("      %-20s reads %5ld drop %.6g of %.6g\n", st.stage.c_str(), st.readsAtEnd,
                                 st.readingAtEnd.drop, t.alignedDrop);

@@ -200,11 +200,11 @@ TEST(FastHardware, AlignsMostRandomChipsWithinTheirReadBudget) {
 }
 
 TEST(FastHardware, HardPathRunsAgainFromTheSecondHomeAndKeepsTheBetter) {
-    // Seed 2, trial 3610 of the hardware study: from the first home the pass
-    // leaves rings 3 and 5 detuned with ring 4 between them on resonance, a
-    // state no single-ring move improves (5 dB short after ~400 reads). From
-    // the second home the pass takes another path.
-    const std::uint64_t seed = trialSeed(2, 3610);
+    // Seed 2, trial 2893 of the hardware study: the first attempt ends 4 dB
+    // short of the aligned drop in a state its stages do not leave; from the
+    // second home the pass takes another path. (Found by searching the
+    // study's trials whenever the pass changes: any trapped trial will do.)
+    const std::uint64_t seed = trialSeed(2, 2893);
     const ChipSpec spec = randomChip(seed, loadDesign("paper5"));
     FastOptions once;
     once.retry.afterReadsPerRing = 0;

@@ -6,9 +6,11 @@
 #include <cmath>
 #include <random>
 
+#include "chip_station.hpp"
 #include "error.hpp"
 #include "fast_run.hpp"
 #include "ideal_objective.hpp"
+#include "random_design.hpp"
 
 #include "fast_test_support.hpp"
 
@@ -155,4 +157,62 @@ TEST(FastStages, OptionsOutOfRangeAreRejected) {
     rejects([](FastOptions& o) { o.heater.maxFullScalePhaseRad = 1.0; });
     EXPECT_THROW(alignFast(objective, FastOptions{}, {1.0, 2.0}), InputError);
     EXPECT_EQ(objective.readCount(), 0);
+}
+
+namespace {
+
+// A ratio-of-sinusoids through along one ring: a Lorentzian feature of half
+// width `halfWidthRad` at phase `centreRad`, `depth` deep (negative: a bump).
+std::vector<double> lorentzianThrough(const std::vector<double>& phase, double centreRad, double halfWidthRad,
+                                      double depth) {
+    std::vector<double> t;
+    for (double p : phase) {
+        const double s = std::sin(0.5 * (p - centreRad));
+        t.push_back(0.8 - depth * halfWidthRad * halfWidthRad / (halfWidthRad * halfWidthRad + 4 * s * s));
+    }
+    return t;
+}
+
+}  // namespace
+
+TEST(FastStages, ThroughFeatureSignTellsDipsFromBumps) {
+    // 32 readings evenly in drive over 1.3 periods, as the pass's coarse sweep
+    std::vector<double> drive, phase;
+    for (int k = 0; k < 32; ++k) {
+        drive.push_back(k / 31.0);
+        phase.push_back(1.3 * 2 * M_PI * drive.back());
+    }
+    for (double centre : {0.5, 2.0, 5.5}) {
+        EXPECT_EQ(throughFeatureSign(drive, lorentzianThrough(phase, centre, 0.15, 0.3)), 1.0) << centre;
+        EXPECT_EQ(throughFeatureSign(drive, lorentzianThrough(phase, centre, 0.15, -0.3)), -1.0) << centre;
+        // a wide dip (a strongly coupled first ring) is still a dip
+        EXPECT_EQ(throughFeatureSign(drive, lorentzianThrough(phase, centre, 0.9, 0.3)), 1.0) << centre;
+    }
+    // a sinusoid says nothing: taken as a dip
+    std::vector<double> sinusoid;
+    for (double p : phase) sinusoid.push_back(0.5 + 0.1 * std::cos(p));
+    EXPECT_EQ(throughFeatureSign(drive, sinusoid), 1.0);
+}
+
+TEST(FastStages, HardwareThroughPassKeepsTheTunedRingsTunedDespiteCrosstalk) {
+    // Narrow-band 8-ring designs (3-5 % of the FSR): the rings' through
+    // features are about 0.12 rad wide, and each sweep's heater warms the
+    // ring before it by several times that unless the sweep takes it back.
+    int tunedRings = 0, compared = 0;
+    for (std::uint64_t seed = 1; compared < 6; ++seed) {
+        RandomDesignRanges ranges;
+        ranges.minRings = ranges.maxRings = 8;
+        ranges.chebyshevFraction = 0;
+        ranges.minBandwidthFraction = 0.03;
+        ranges.maxBandwidthFraction = 0.05;
+        const RandomDesign design = randomDesign(seed, ranges);
+        ChipStation station(randomChip(seed, design.design), 1550.0, seed);
+        StageBench bench(station, FastOptions{});
+        bench.run.throughPass();
+        const std::vector<double> phases = station.simulatedChip()->ringPhasesRad(1550.0, station.codes());
+        for (int ring = 0; ring < 4; ++ring) tunedRings += std::fabs(wrapPhase(phases[ring])) < 0.15;
+        ++compared;
+    }
+    // the first four rings of each chip, where the through still has contrast
+    EXPECT_GE(tunedRings, 21) << "of 24";
 }
