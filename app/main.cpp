@@ -16,7 +16,7 @@ namespace {
 const char* const kForms =
     "Forms:\n"
     "  ringalign [--demo] [FILE...]                        the window (FILE: session files or journals)\n"
-    "  ringalign --screenshot OUT.png [--demo [--align NM] | FILE]\n"
+    "  ringalign --screenshot OUT.png [--demo [--align NM [--hold S [--hold-drift PROFILE]]] | FILE]\n"
     "  ringalign spectrum [--design D] [--start NM --stop NM --points N] [--csv FILE] [--json]\n"
     "  ringalign design --rings N --response butterworth|chebyshev [--ripple-db R] --bandwidth-nm B\n"
     "                  (--fsr-nm F | --ring-length-um L) [--loss-db-per-cm X] [--output FILE] [--json]\n"
@@ -45,6 +45,9 @@ struct GuiCommandLine {
     double alignNm = 0;
     CLI::Option* screenshotOption = nullptr;
     CLI::Option* alignOption = nullptr;
+    double holdSeconds = 0;
+    std::string holdDrift = "ramp:1";
+    CLI::Option* holdOption = nullptr;
     std::vector<std::string> files;
     bool man = false;
 };
@@ -63,6 +66,17 @@ void addWindowOptions(CLI::App& root, GuiCommandLine& gui) {
                           ->needs(gui.screenshotOption)
                           ->needs(demo)
                           ->group(g);
+    gui.holdOption = root.add_option("--hold", gui.holdSeconds,
+                                     "With --screenshot --demo --align NM: then hold for S seconds of simulated time")
+                         ->type_name("S")
+                         ->check(ringalign::cli::numberIn(0.1, 3600.0))
+                         ->needs(gui.alignOption)
+                         ->group(g);
+    root.add_option("--hold-drift", gui.holdDrift, "The demo die's drift during --hold (profiles as hold --drift)")
+        ->type_name("PROFILE")
+        ->capture_default_str()
+        ->needs(gui.holdOption)
+        ->group(g);
     root.add_option("files", gui.files, "Session files or journals to open, one window each")
         ->type_name("FILE...")
         ->check(ringalign::cli::quiet(CLI::ExistingFile))
@@ -139,6 +153,8 @@ int main(int argc, char** argv) {
     launch.screenshotPath = gui.screenshotPath;
     launch.alignFirst = gui.alignOption->count() > 0;
     launch.alignNm = gui.alignNm;
+    launch.holdSeconds = gui.holdOption->count() ? gui.holdSeconds : 0;
+    launch.holdDrift = gui.holdDrift;
     launch.files = gui.files;
     return ringalign::ui::runGui(argv[0], launch);
 #else

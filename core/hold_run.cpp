@@ -195,6 +195,7 @@ HoldRun runHold(Station& station, const HoldRunOptions& o) {
             station.setCodes(o.startCodes);
         }
         if (!run.hold.aborted) run.hold = holdAlignment(station, *clock, h);
+        if (o.lockEnded) o.lockEnded();
     } catch (const DeviceError& e) {
         // the heaters stay as they are: the board keeps its codes (or its watchdog acts)
         try {

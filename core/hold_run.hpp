@@ -27,6 +27,7 @@ struct HoldRunOptions {
     double seconds = 60;                 // the lock's length; <= 0: until stopRequested()
     std::function<bool()> stopRequested;  // SIGINT, Abort: ends the hold cleanly
     std::string sessionPath;             // empty: no session file
+    std::function<void()> lockEnded;     // right when the lock has stopped (before the session is written)
     // After every read (GUI): stage, codes, reading, seconds since the start.
     std::function<void(const std::string&, const std::vector<double>&, const Reading&, double)> progress;
 };

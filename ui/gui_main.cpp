@@ -47,7 +47,17 @@ int takeScreenshot(ringalign::ui::MainWindow& window, const ringalign::ui::GuiLa
         }
     }
     bool aligned = true;
-    if (launch.alignFirst) {
+    if (launch.alignFirst && launch.holdSeconds > 0) {
+        window.setTargetNm(launch.alignNm);
+        window.setHold(launch.holdSeconds, QString::fromStdString(launch.holdDrift));
+        QObject::connect(&window, &ringalign::ui::MainWindow::holdFinished, [&aligned](bool held) { aligned = held; });
+        window.startHold();
+        if (!waitFor(window, &ringalign::ui::MainWindow::holdFinished, 600000)) {
+            std::fprintf(stderr, "ringalign: the hold did not finish within 600 s\n");
+            return 3;
+        }
+        std::fprintf(stderr, "ringalign: %s\n", aligned ? "held" : "lost the filter");
+    } else if (launch.alignFirst) {
         window.setTargetNm(launch.alignNm);
         QElapsedTimer clock;
         clock.start();

@@ -11,6 +11,8 @@ struct GuiLaunch {
     std::string screenshotPath;      // non-empty: render offscreen to this PNG and exit
     bool alignFirst = false;         // with demo and a screenshot: align to alignNm first
     double alignNm = 0;
+    double holdSeconds = 0;          // with alignFirst: > 0 holds instead, drifting as holdDrift says
+    std::string holdDrift;
     std::vector<std::string> files;  // session files or journals, one window each
 };
 

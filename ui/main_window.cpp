@@ -39,6 +39,7 @@
 #include "filter_design.hpp"
 #include "hardware_station.hpp"
 #include "heater_question.hpp"
+#include "hold_charts.hpp"
 #include "laser.hpp"
 #include "metrics.hpp"
 #include "plots.hpp"
@@ -73,6 +74,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     qRegisterMetaType<StationInfo>();
     qRegisterMetaType<RunSnapshot>();
     qRegisterMetaType<RunOutcome>();
+    qRegisterMetaType<HoldTrace>();
+    qRegisterMetaType<HoldOutcome>();
     qRegisterMetaType<Spectrum>();
     qRegisterMetaType<std::vector<double>>();
     initRingAlignResources();
@@ -90,6 +93,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(worker_, &StationWorker::disconnected, this, &MainWindow::onDisconnected);
     connect(worker_, &StationWorker::snapshot, this, &MainWindow::onSnapshot);
     connect(worker_, &StationWorker::runFinished, this, &MainWindow::onRunFinished);
+    connect(worker_, &StationWorker::holdProgress, this, &MainWindow::onHoldProgress);
+    connect(worker_, &StationWorker::holdFinished, this, &MainWindow::onHoldFinished);
     connect(worker_, &StationWorker::spectrumMeasured, this, &MainWindow::onSpectrum);
     connect(worker_, &StationWorker::failed, this, &MainWindow::onFailed);
     connect(worker_, &StationWorker::log, this, &MainWindow::logLine);
@@ -279,6 +284,7 @@ QWidget* MainWindow::buildControls() {
     runRow->addWidget(abortButton_, 1);
     alignForm->addRow(runRow);
     alignForm->addRow(measureButton_);
+    buildHoldControls(alignBox, alignForm);
     layout->addWidget(alignBox);
 
     // Status
@@ -678,6 +684,7 @@ void MainWindow::updateControls() {
     alignButton_->setEnabled(idle && station_.connected);
     measureButton_->setEnabled(idle && station_.connected);
     abortButton_->setEnabled(running_);
+    holdButton_->setEnabled(idle && station_.connected);
     targetSpin_->setEnabled(!running_);
     methodCombo_->setEnabled(!running_);
 }

@@ -13,7 +13,9 @@
 class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
+class QFormLayout;
 class QLabel;
+class QLineEdit;
 class QPlainTextEdit;
 class QPushButton;
 class QSpinBox;
@@ -30,6 +32,7 @@ class SpectrumPlot;
 class DetuningMapPlot;
 class HeaterPlot;
 class ConvergencePlot;
+class HoldCharts;
 class StationWorker;
 class WaferMap;
 
@@ -45,6 +48,11 @@ public:
     void setMethod(const QString& method);
     void startAlignment();
     void abortAlignment();
+    // Aligns, then holds (simulators: drifting as `drift` says) for the hold
+    // seconds set in the window (0: until Abort).
+    void startHold();
+    void setHold(double seconds, const QString& drift);
+    HoldCharts* holdCharts() const { return holdCharts_; }
     bool openSession(const QString& path);        // errors go to status + log
     bool saveSession(const QString& path);
     bool exportSpectraCsv(const QString& path);
@@ -75,10 +83,19 @@ signals:
     // Emitted once a run has ended (aligned, failed or aborted) and the window shows its end.
     void alignmentFinished(bool ok);
     void stationConnected(bool ok);
+    void holdFinished(bool held);
     void spectrumShown();
 
 protected:
     void closeEvent(QCloseEvent* event) override;
+    // The hold (main_window_hold.cpp): controls, strip charts in a dock, the worker's progress.
+    void buildHoldControls(QWidget* box, QFormLayout* form);
+    void onHoldProgress(const HoldTrace& trace);
+    void onHoldFinished(const HoldOutcome& outcome);
+    QPushButton* holdButton_ = nullptr;
+    QDoubleSpinBox* holdSecondsSpin_ = nullptr;
+    QLineEdit* driftEdit_ = nullptr;
+    HoldCharts* holdCharts_ = nullptr;
     // The worker's heater voltages (blocking; the worker is idle when asked).
     std::vector<double> heaterVoltagesNow();
     bool keepHeatersOnClose_ = false;

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 
+#include "hold_trace.hpp"
 #include "run_snapshot.hpp"
 #include "alignment_run.hpp"
 #include "filter_design.hpp"
@@ -50,6 +51,10 @@ public slots:
     // loses nothing) and writes the finished session.
     void align(double targetNm, const QString& method, const QString& sessionPath);
     void measureSpectrum(double centerNm);
+    // Aligns, then holds for `seconds` (0: until Abort) with the simulated chip
+    // drifting as `drift` says (simulators; "" none). Abort ends the hold and
+    // leaves the heaters as they are (the filter stays aligned).
+    void hold(double targetNm, double seconds, const QString& drift, const QString& sessionPath);
 
 signals:
     void connected(const ringalign::ui::StationInfo& info);
@@ -57,6 +62,8 @@ signals:
     void snapshot(const ringalign::ui::RunSnapshot& snapshot);
     void runFinished(const ringalign::ui::RunOutcome& outcome);
     void spectrumMeasured(const ringalign::Spectrum& spectrum, const std::vector<double>& voltagesV);
+    void holdProgress(const ringalign::ui::HoldTrace& trace);
+    void holdFinished(const ringalign::ui::HoldOutcome& outcome);
     void failed(const QString& what);  // connect or measure errors (runs report through runFinished)
     void log(const QString& line);
     // What the devices said, formatted for the log (trafficLogLine), in batches:

@@ -1,0 +1,104 @@
+// The window's hold: the Hold button and its settings in the Alignment box,
+// the strip charts in a dock, the lock state in the status line.
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+
+#include "drift.hpp"
+#include "error.hpp"
+#include "hold_charts.hpp"
+#include "main_window.hpp"
+#include "plots.hpp"
+
+namespace ringalign::ui {
+
+void MainWindow::buildHoldControls(QWidget* box, QFormLayout* form) {
+    holdButton_ = new QPushButton("Hold", box);
+    holdButton_->setObjectName("holdButton");
+    holdButton_->setToolTip("Align, then keep the filter aligned while the chip drifts (Abort stops; heaters stay)");
+    holdSecondsSpin_ = new QDoubleSpinBox;
+    holdSecondsSpin_->setObjectName("holdSecondsSpin");
+    holdSecondsSpin_->setRange(0, 1e6);
+    holdSecondsSpin_->setDecimals(1);
+    holdSecondsSpin_->setValue(30);
+    holdSecondsSpin_->setSuffix(" s");
+    holdSecondsSpin_->setSpecialValueText("until Abort");
+    holdSecondsSpin_->setToolTip("How long to hold (simulated time on a simulator)");
+    driftEdit_ = new QLineEdit("ramp:1");
+    driftEdit_->setObjectName("driftEdit");
+    driftEdit_->setToolTip("Simulators: the chip's temperature against time (ramp:K_PER_S, sine:AMPLITUDE_K:PERIOD_S, "
+                           "walk:K_PER_SQRT_S, step:K[:AT_S], none)");
+    auto* row = new QHBoxLayout;
+    row->addWidget(holdButton_, 1);
+    row->addWidget(holdSecondsSpin_, 1);
+    form->addRow(row);
+    form->addRow("Drift (simulator)", driftEdit_);
+    connect(holdButton_, &QPushButton::clicked, this, &MainWindow::startHold);
+
+    holdCharts_ = new HoldCharts;
+    auto* dock = new QDockWidget("Hold", this);
+    dock->setObjectName("holdDock");
+    dock->setWidget(holdCharts_);
+    holdCharts_->setMinimumWidth(460);
+    addDockWidget(Qt::RightDockWidgetArea, dock);
+    dock->hide();  // until a hold starts
+}
+
+void MainWindow::setHold(double seconds, const QString& drift) {
+    holdSecondsSpin_->setValue(seconds);
+    driftEdit_->setText(drift);
+}
+
+void MainWindow::startHold() {
+    if (!station_.connected || running_ || busy_) return;
+    const QString drift = station_.chip ? driftEdit_->text().trimmed() : QString();
+    try {
+        parseDriftProfile(drift.toStdString());
+    } catch (const InputError& e) {
+        showError(e.what());
+        return;
+    }
+    runTargetNm_ = targetSpin_->value();
+    running_ = true;
+    errorLabel_->setText("—");
+    resultLabel_->setText("holding…");
+    holdCharts_->clear(station_.ringCount);
+    if (auto* dock = findChild<QDockWidget*>("holdDock")) dock->show();
+    updateControls();
+    setState(QString("Aligning, then holding: %1").arg(station_.description), "#b8860b");
+    lastJournal_ = journalPathForNewRun();
+    const double target = runTargetNm_, seconds = holdSecondsSpin_->value();
+    logLine(QString("Hold at %1 nm for %2 (drift %3, journal %4)")
+                .arg(target, 0, 'f', 3)
+                .arg(seconds > 0 ? QString("%1 s").arg(seconds) : QString("until Abort"))
+                .arg(drift.isEmpty() ? QString("none") : drift, lastJournal_));
+    const QString journal = lastJournal_;
+    QMetaObject::invokeMethod(worker_, [w = worker_, target, seconds, drift, journal] {
+        w->hold(target, seconds, drift, journal);
+    });
+}
+
+void MainWindow::onHoldProgress(const HoldTrace& trace) {
+    holdCharts_->append(trace);
+    if (!trace.samples.empty()) heaterPlot_->setVoltages(trace.samples.back().voltagesV);
+    if (!trace.state.isEmpty()) {
+        stageLabel_->setText(trace.state);
+        if (running_) setState(QString("%1: %2").arg(trace.state, station_.description), "#2e8b57");
+    }
+}
+
+void MainWindow::onHoldFinished(const HoldOutcome& outcome) {
+    running_ = false;
+    lastAbortLatencyMs_ = outcome.abortLatencyMs;
+    if (!outcome.error.isEmpty()) showError(outcome.error);
+    resultLabel_->setText(outcome.error.isEmpty() ? outcome.summary : "hold failed");
+    if (station_.connected) setState(QString("Connected: %1 (heaters as the hold left them)").arg(station_.description), "#2e8b57");
+    updateControls();
+    emit holdFinished(outcome.held);
+}
+
+}  // namespace ringalign::ui
