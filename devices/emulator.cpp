@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 
+#include "laser.hpp"  // laserLink: the baud rate each model's driver opens
 #include "ringalign_due/src/board_protocol.hpp"
 
 namespace ringalign::devices {
@@ -29,7 +30,8 @@ public:
         SimulatedChip& chip = chipFor(powerMw);
         double laserShiftNm = 0;
         chip.setTemperatureChangeK(driftNow(laserShiftNm));
-        const double wavelengthNm = laser_.emittedWavelengthNm() + laserShiftNm;
+        const double wavelengthNm =
+            (edgeWavelengthNm_ > 0 ? edgeWavelengthNm_ : laser_.emittedWavelengthNm()) + laserShiftNm;
         const std::vector<double> codes = heaterCodes();
         const DetectorChain& d = spec_.detector;
         const double levels = std::ldexp(1.0, d.adcBits) - 1.0;
@@ -50,6 +52,9 @@ public:
     }
 
     std::string reply;  // the protocol's output for the request being answered
+    // While a trigger edge is sampled: the wavelength at that edge's instant
+    // (edges are delivered in the board's own thread, a little after they happen).
+    double edgeWavelengthNm_ = 0;
 
     // The drift profile at the time since start: the temperature change, and the laser's shift.
     double driftNow(double& laserShiftNm) {
@@ -97,6 +102,11 @@ Emulator::Emulator(EmulatorOptions options) : options_(std::move(options)) {
     laser_ = laserPty_.takeDeviceSide("emulated laser");
     pins_ = std::make_unique<ChipPins>(options_.chip, options_.noiseSeed, *laserEmulation_, options_.drift,
                                        options_.driftSeed);
+    if (options_.pacedLinks) {
+        const int laserBaud = options_.laserBaud > 0 ? options_.laserBaud : laserLink(options_.laserModel).serial.baud;
+        boardTx_ = boardRx_ = LinePacer(options_.boardBaud);
+        laserTx_ = laserRx_ = LinePacer(laserBaud);
+    }
 }
 
 Emulator::~Emulator() { stop(); }
@@ -118,6 +128,7 @@ double Emulator::temperatureChangeK() const {
     double laserShiftNm = 0;
     return pins_->driftNow(laserShiftNm);
 }
+std::optional<SweepTimeline> Emulator::laserSweep() const { return laserEmulation_->sweepTimeline(); }
 
 std::vector<int> Emulator::heaterCodes() const {
     std::vector<int> out;
@@ -145,12 +156,13 @@ void Emulator::sendBoardReply(const std::string& reply) {
     if (f.delayEvery > 0 && n % f.delayEvery == 0) std::this_thread::sleep_for(f.delay);
     try {
         if (f.staleEvery > 0 && n % f.staleEvery == 0 && !lastBoardReply_.empty())
-            board_->write(lastBoardReply_, seconds(1));  // a late answer to the previous request
+            boardTx_.write(*board_, lastBoardReply_, seconds(1));  // a late answer to the previous request
         if (f.garbageEvery > 0 && n % f.garbageEvery == 0) {
             const bool ownLine = (n / f.garbageEvery) % 2 == 1;
-            board_->write(ownLine ? std::string("\x13\xfe@~ garbage\n") : std::string("\x7f\x02#!"), seconds(1));
+            boardTx_.write(*board_, ownLine ? std::string("\x13\xfe@~ garbage\n") : std::string("\x7f\x02#!"),
+                           seconds(1));
         }
-        board_->write(reply, seconds(1));
+        boardTx_.write(*board_, reply, seconds(1));
     } catch (const LinkTimeout&) {
         // nobody reads (the client went away mid-request): the reply is lost, as on a real line
     }
@@ -177,8 +189,13 @@ void Emulator::serveBoard() {
     if (options_.faults.closeBoardAfter == 0) sendBoardReply("");  // hung up before the first request
     try {
         while (!stop_ && !boardClosed_) {
-            const std::string bytes = board_->readAvailable(milliseconds(5));
+            const std::string bytes = board_->readAvailable(milliseconds(2));
             for (char ch : bytes) {
+                const auto received = boardRx_.reserve(1);
+                if (ch == '\n') {  // the line is complete when its last byte has come down the cable
+                    std::this_thread::sleep_until(received);
+                    deliverTriggerEdges(protocol);
+                }
                 protocol.feed(ch);
                 if (!pins_->reply.empty()) {
                     std::string reply;
@@ -187,11 +204,28 @@ void Emulator::serveBoard() {
                     if (boardClosed_) break;
                 }
             }
+            deliverTriggerEdges(protocol);
             protocol.tick();
         }
     } catch (const DeviceError&) {
         boardClosed_ = true;  // the client side cannot close a pty pair we hold: only our own faults end here
     }
+}
+
+void Emulator::deliverTriggerEdges(ringalign_fw::BoardProtocol& protocol) {
+    const std::optional<SweepTimeline> sweep = laserEmulation_->sweepTimeline();
+    if (!sweep) return;
+    if (sweep->run != edgeSweep_) {
+        edgeSweep_ = sweep->run;
+        edgesDelivered_ = 0;
+    }
+    if (options_.faults.triggerCableMissing) return;
+    const int due = sweep->edgesBy(steady_clock::now());
+    for (; edgesDelivered_ < due; ++edgesDelivered_) {
+        pins_->edgeWavelengthNm_ = sweep->wavelengthAtEdgeNm(edgesDelivered_);
+        protocol.triggerEdge();
+    }
+    pins_->edgeWavelengthNm_ = 0;
 }
 
 void Emulator::serveLaser() {
@@ -201,11 +235,13 @@ void Emulator::serveLaser() {
         while (!stop_) {
             const std::string bytes = laser_->readAvailable(milliseconds(5));
             for (char ch : bytes) {
+                const auto received = laserRx_.reserve(1);
                 if (ch != terminator && ch != '\n' && ch != '\r') {
                     if (line.size() < 256) line += ch;  // an instrument's input buffer is bounded too
                     continue;
                 }
                 if (line.empty()) continue;
+                std::this_thread::sleep_until(received);
                 const auto reply = laserEmulation_->handle(line);
                 line.clear();
                 if (options_.faults.laserFaultAfter >= 0 &&
@@ -214,7 +250,7 @@ void Emulator::serveLaser() {
                 if (!reply) continue;
                 if (options_.latency.count() > 0) std::this_thread::sleep_for(options_.latency);
                 try {
-                    laser_->write(*reply + terminator, seconds(1));
+                    laserTx_.write(*laser_, *reply + terminator, seconds(2));
                 } catch (const LinkTimeout&) {
                     // nobody reads: the reply is lost, the laser keeps serving
                 }

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -17,7 +18,12 @@
 #include "chip.hpp"
 #include "drift.hpp"
 #include "laser_emulation.hpp"
+#include "line_pacer.hpp"
 #include "pty.hpp"
+
+namespace ringalign_fw {
+class BoardProtocol;
+}
 
 namespace ringalign::devices {
 
@@ -29,6 +35,7 @@ struct EmulatorFaults {
     long delayEvery = 0;         // every K-th board reply is held back by delay
     std::chrono::milliseconds delay{0};
     long laserFaultAfter = -1;   // the laser reports an LD temperature fault after this many commands
+    bool triggerCableMissing = false;  // the laser's trigger output reaches no board input
 };
 
 struct EmulatorOptions {
@@ -39,6 +46,12 @@ struct EmulatorOptions {
     std::string boardLink;  // symlink paths for the client sides; empty: none
     std::string laserLink;
     std::chrono::microseconds latency{0};  // before every reply, both devices
+    // Every byte each way on each link takes 10 bits at the link's baud rate:
+    // the board's at 115200 (the Due's programming port), the laser's at the
+    // rate its driver opens it (laserLink(model)). Off: bytes pass at once.
+    bool pacedLinks = true;
+    int boardBaud = 115200;
+    int laserBaud = 0;  // 0: laserLink(laserModel).serial.baud
     EmulatorFaults faults;
     // The chip's temperature (and the laser's wavelength) against the time
     // since the emulator was made, wall clock.
@@ -67,6 +80,7 @@ public:
     double laserWavelengthNm() const;
     // The chip's temperature change now (the drift profile at the time since start), kelvin.
     double temperatureChangeK() const;
+    std::optional<SweepTimeline> laserSweep() const;  // the emulated laser's current or last sweep
     const ChipSpec& chipSpec() const { return options_.chip; }
     // The board's code limit: the chip's voltage limit in DAC codes.
     int codeLimit() const;
@@ -76,6 +90,9 @@ private:
     void serveBoard();
     void serveLaser();
     void sendBoardReply(const std::string& reply);
+    // The trigger line: every edge the laser's sweep has given by now goes to
+    // the board (each sampled at the wavelength of its own instant).
+    void deliverTriggerEdges(ringalign_fw::BoardProtocol& protocol);
 
     EmulatorOptions options_;
     PtyPair boardPty_, laserPty_;
@@ -86,6 +103,9 @@ private:
     std::atomic<long> boardRequests_{0};
     std::atomic<bool> boardClosed_{false};
     std::string lastBoardReply_;
+    LinePacer boardTx_, boardRx_, laserTx_, laserRx_;
+    long edgeSweep_ = 0;  // the sweep whose edges were delivered, and how many
+    int edgesDelivered_ = 0;
     std::thread boardThread_, laserThread_;
 };
 

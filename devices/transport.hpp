@@ -58,6 +58,8 @@ public:
     // Reads up to and including `terminator`; at most maxLength bytes (longer:
     // DeviceError). Throws LinkTimeout or LinkClosed.
     virtual std::string readLine(char terminator, std::chrono::milliseconds timeout, size_t maxLength = 4096) = 0;
+    // Reads exactly `count` bytes (binary data: a terminator inside is data). Throws LinkTimeout or LinkClosed.
+    virtual std::string readBytes(size_t count, std::chrono::milliseconds timeout) = 0;
     // Drops whatever has arrived and not been read (resynchronising after garbage).
     virtual void discardInput() = 0;
     virtual void close() = 0;
@@ -107,6 +109,7 @@ public:
     std::string name() const override { return name_; }
     void write(const std::string& bytes, std::chrono::milliseconds timeout) override;
     std::string readLine(char terminator, std::chrono::milliseconds timeout, size_t maxLength = 4096) override;
+    std::string readBytes(size_t count, std::chrono::milliseconds timeout) override;
     void discardInput() override;
     void close() override;
     int fd() const { return fd_; }
@@ -123,6 +126,8 @@ protected:
     int fd_ = -1;
 
 private:
+    // Waits until more bytes arrive (appended to pending_); false at the deadline.
+    bool readMore(std::chrono::steady_clock::time_point deadline);
     std::string name_;
     std::string pending_;  // bytes read past the last returned line
 };

@@ -87,6 +87,35 @@ void FdTransport::write(const std::string& bytes, std::chrono::milliseconds time
     reportTraffic(TrafficDirection::HostToDevice, bytes);
 }
 
+bool FdTransport::readMore(std::chrono::steady_clock::time_point deadline) {
+    for (;;) {
+        const int waitMs = remainingMs(deadline);
+        if (waitMs == 0) return false;
+        pollfd p{fd_, POLLIN, 0};
+        const int r = ::poll(&p, 1, waitMs);
+        if (r < 0) {
+            if (errno == EINTR) continue;
+            throw DeviceError(name_ + ": poll failed: " + std::strerror(errno));
+        }
+        if (r == 0) continue;
+        if (p.revents & POLLNVAL) throw LinkClosed(name_ + ": link closed (invalid descriptor)");
+        if (p.revents & POLLIN) {
+            char buffer[512];
+            const long n = readSome(buffer, sizeof buffer);
+            if (n > 0) {
+                pending_.append(buffer, static_cast<size_t>(n));
+                return true;
+            }
+            if (n == 0) throw LinkClosed(name_ + ": link closed (end of file)");
+            if (errno == EAGAIN || errno == EINTR) continue;
+            if (errno == EIO || errno == ENXIO || errno == ENODEV)
+                throw LinkClosed(name_ + ": link closed (" + std::strerror(errno) + ")");
+            throw DeviceError(name_ + ": read failed: " + std::strerror(errno));
+        }
+        if (p.revents & (POLLHUP | POLLERR)) throw LinkClosed(name_ + ": link closed (hang-up)");
+    }
+}
+
 std::string FdTransport::readLine(char terminator, std::chrono::milliseconds timeout, size_t maxLength) {
     if (fd_ < 0) throw LinkClosed(name_ + ": link is closed");
     const auto deadline = Clock::now() + timeout;
@@ -102,33 +131,23 @@ std::string FdTransport::readLine(char terminator, std::chrono::milliseconds tim
             pending_.clear();  // resynchronise on the next terminator
             throw DeviceError(name_ + ": reply longer than " + std::to_string(maxLength) + " bytes");
         }
-        const int waitMs = remainingMs(deadline);
-        if (waitMs == 0)
+        if (!readMore(deadline))
             throw LinkTimeout(name_ + ": no complete reply within " + std::to_string(timeout.count()) + " ms" +
                               (pending_.empty() ? "" : " (partial: \"" + printableBytes(pending_) + "\")"));
-        pollfd p{fd_, POLLIN, 0};
-        const int r = ::poll(&p, 1, waitMs);
-        if (r < 0) {
-            if (errno == EINTR) continue;
-            throw DeviceError(name_ + ": poll failed: " + std::strerror(errno));
-        }
-        if (r == 0) continue;
-        if (p.revents & POLLNVAL) throw LinkClosed(name_ + ": link closed (invalid descriptor)");
-        if (p.revents & POLLIN) {
-            char buffer[512];
-            const long n = readSome(buffer, sizeof buffer);
-            if (n > 0) {
-                pending_.append(buffer, static_cast<size_t>(n));
-                continue;
-            }
-            if (n == 0) throw LinkClosed(name_ + ": link closed (end of file)");
-            if (errno == EAGAIN || errno == EINTR) continue;
-            if (errno == EIO || errno == ENXIO || errno == ENODEV)
-                throw LinkClosed(name_ + ": link closed (" + std::strerror(errno) + ")");
-            throw DeviceError(name_ + ": read failed: " + std::strerror(errno));
-        }
-        if (p.revents & (POLLHUP | POLLERR)) throw LinkClosed(name_ + ": link closed (hang-up)");
     }
+}
+
+std::string FdTransport::readBytes(size_t count, std::chrono::milliseconds timeout) {
+    if (fd_ < 0) throw LinkClosed(name_ + ": link is closed");
+    const auto deadline = Clock::now() + timeout;
+    while (pending_.size() < count)
+        if (!readMore(deadline))
+            throw LinkTimeout(name_ + ": " + std::to_string(pending_.size()) + " of " + std::to_string(count) +
+                              " bytes within " + std::to_string(timeout.count()) + " ms");
+    std::string bytes = pending_.substr(0, count);
+    pending_.erase(0, count);
+    reportTraffic(TrafficDirection::DeviceToHost, "(" + std::to_string(count) + " bytes of binary data)");
+    return bytes;
 }
 
 std::string FdTransport::readAvailable(std::chrono::milliseconds timeout) {
