@@ -1,10 +1,12 @@
 #include "board_client.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 
 #include "error.hpp"
+#include "ringalign_due/src/board_protocol.hpp"  // the capture encoding, shared with the firmware
 
 namespace ringalign::devices {
 
@@ -48,6 +50,12 @@ bool parseCounts(const std::string& s, double& value) {
     if (dots > 1 || s.front() == '.' || s.back() == '.') return false;
     value = std::strtod(s.c_str(), nullptr);
     return std::isfinite(value);
+}
+
+bool hasField(const std::vector<std::string>& words, const std::string& key) {
+    for (size_t i = 1; i < words.size(); ++i)
+        if (words[i].rfind(key + "=", 0) == 0) return true;
+    return false;
 }
 
 int field(const std::vector<std::string>& words, const std::string& key) {
@@ -122,6 +130,7 @@ BoardInfo parseIdentifyReply(const BoardReply& reply) {
     info.settleUs = field(w, "settle_us");
     info.watchdogMs = field(w, "watchdog_ms");
     info.maxRequestBytes = field(w, "max_request");
+    info.captureMaxPoints = hasField(w, "capture_max") ? field(w, "capture_max") : 0;  // firmware 1.0 had none
     if (info.channels < 1 || info.channels > 64) throw DeviceError("board identification: implausible channel count");
     if (info.dacBits < 1 || info.dacBits > 16 || info.adcBits < 1 || info.adcBits > 24)
         throw DeviceError("board identification: implausible DAC/ADC resolution");
@@ -156,6 +165,33 @@ std::vector<Reading> parseSweepReply(const BoardReply& reply, int expectedCount)
             throw DeviceError("board SWEEP reply: reading " + std::to_string(i) + " is not drop,thru");
     }
     return out;
+}
+
+CaptureChunk parseFetchReply(const BoardReply& reply) {
+    const auto& w = reply.words;
+    std::uint32_t captured = 0, first = 0;
+    if (!reply.ok || w.size() < 3 || w.size() > 4 || !parseUnsigned(w[1], captured) || !parseUnsigned(w[2], first))
+        throw DeviceError("board FETCH reply is not '<state> <captured> <first> [data]'");
+    static const char* const states[] = {"idle", "armed", "done", "timeout", "stopped"};
+    if (std::find(std::begin(states), std::end(states), w[0]) == std::end(states))
+        throw DeviceError("board FETCH reply: unknown capture state '" + printableBytes(w[0]) + "'");
+    CaptureChunk chunk;
+    chunk.state = w[0];
+    chunk.captured = static_cast<int>(captured);
+    chunk.first = static_cast<int>(first);
+    if (w.size() == 4) {
+        const std::string& data = w[3];
+        if (data.size() % 4 != 0 || first + data.size() / 4 > captured)
+            throw DeviceError("board FETCH reply: " + std::to_string(data.size()) +
+                              " data characters do not make whole points up to the captured count");
+        for (size_t k = 0; k < data.size(); k += 4) {
+            std::uint16_t drop = 0, thru = 0;
+            if (!ringalign_fw::decodeCapturePoint(data.data() + k, &drop, &thru))
+                throw DeviceError("board FETCH reply: point " + std::to_string(first + k / 4) + " is not encoded");
+            chunk.readings.push_back({static_cast<double>(drop), static_cast<double>(thru)});
+        }
+    }
+    return chunk;
 }
 
 BoardClient::BoardClient(std::unique_ptr<Transport> transport, const BoardOptions& options)
@@ -300,6 +336,29 @@ std::vector<Reading> BoardClient::sweep(int channel, int from, int to, int step)
     for (Reading& r : readings) r = {countsToVolts(r.drop), countsToVolts(r.thru)};
     return readings;
 }
+
+void BoardClient::armCapture(int points, int samples, std::chrono::milliseconds timeout) {
+    if (info_.captureMaxPoints == 0)
+        throw DeviceError("board on " + transport_->name() + " (fw " + info_.firmwareVersion +
+                          ") has no triggered capture: flash firmware 1.1 or measure stepped");
+    if (points < 1 || points > info_.captureMaxPoints)
+        throw InputError("board: a capture holds 1.." + std::to_string(info_.captureMaxPoints) + " points, not " +
+                         std::to_string(points));
+    if (samples < 1 || samples > 16) throw InputError("board: 1..16 samples per trigger edge");
+    const long ms = std::max<long>(1, static_cast<long>(timeout.count()));
+    request("ARM " + std::to_string(points) + " " + std::to_string(samples) + " " + std::to_string(ms));
+}
+
+CaptureChunk BoardClient::fetchCapture(int first, int maxPoints) {
+    maxPoints = std::clamp(maxPoints, 1, 256);
+    CaptureChunk chunk = parseFetchReply(
+        request("FETCH " + std::to_string(first) + " " + std::to_string(maxPoints), {}, 64 + 4 * maxPoints));
+    if (chunk.first != first) throw DeviceError("board FETCH reply starts at another point");
+    for (Reading& r : chunk.readings) r = {countsToVolts(r.drop), countsToVolts(r.thru)};
+    return chunk;
+}
+
+void BoardClient::disarmCapture() { request("DISARM"); }
 
 void BoardClient::safe() { request("SAFE"); }
 

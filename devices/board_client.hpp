@@ -27,6 +27,15 @@ struct BoardInfo {
     int settleUs = 0;
     int watchdogMs = 0;
     int maxRequestBytes = 0;
+    int captureMaxPoints = 0;  // triggered capture (ARM/FETCH): 0 on firmware without it
+};
+
+// One FETCH of a triggered capture: where it stands and the readings from `first` on.
+struct CaptureChunk {
+    std::string state;  // idle | armed | done | timeout | stopped
+    int captured = 0;   // edges taken so far
+    int first = 0;
+    std::vector<Reading> readings;  // ADC volts (mean of the samples per edge, whole counts)
 };
 
 // One reply line, parsed. Strict: anything else than `[#N ]OK[ words]` or
@@ -46,6 +55,8 @@ BoardInfo parseIdentifyReply(const BoardReply& reply);
 // Mean ADC counts "<drop> <thru>" (READ) or "<count> d,t ..." (SWEEP).
 Reading parseReadReply(const BoardReply& reply);
 std::vector<Reading> parseSweepReply(const BoardReply& reply, int expectedCount);
+// FETCH's "<state> <captured> <first> [<4 characters per point>]", readings in ADC counts.
+CaptureChunk parseFetchReply(const BoardReply& reply);
 
 struct BoardOptions {
     std::chrono::milliseconds replyTimeout{1000};  // per attempt, plus the on-board time of a sweep
@@ -72,6 +83,12 @@ public:
     Reading setCodesAndRead(const std::vector<int>& codes);
     // Steps `channel` from..to (step 1, either direction) on board; one reading per code, ADC volts.
     std::vector<Reading> sweep(int channel, int from, int to, int step = 1);
+    // Triggered capture (PROTOCOL.md): arm for `points` trigger edges, each
+    // averaging `samples` conversions, ending by itself after `timeout`; then
+    // fetch what has been taken (at most 256 points a reply); disarm to stop early.
+    void armCapture(int points, int samples, std::chrono::milliseconds timeout);
+    CaptureChunk fetchCapture(int first, int maxPoints = 256);
+    void disarmCapture();
     void safe();                                   // every heater to 0 V
     void setWatchdogMs(int ms);                    // 0: off
     void ping();

@@ -66,8 +66,8 @@ TEST(BoardProtocol, PowersUpWithEveryHeaterAtZero) {
 TEST(BoardProtocol, IdentifiesItselfWithTagEchoed) {
     Board b;
     EXPECT_EQ(b.send("#17 ID\n"),
-              "#17 OK ringalign-board fw=1.0.0 channels=5 dac_bits=8 dac_fs_mv=3000 adc_bits=12 adc_ref_mv=3300 "
-              "code_limit=200 settle_us=200 watchdog_ms=0 max_request=160\n");
+              "#17 OK ringalign-board fw=1.1.0 channels=5 dac_bits=8 dac_fs_mv=3000 adc_bits=12 adc_ref_mv=3300 "
+              "code_limit=200 settle_us=200 watchdog_ms=0 max_request=160 capture_max=8192\n");
     EXPECT_EQ(b.send("PING\r\n"), "OK\n");  // untagged for a human at a terminal
 }
 
@@ -223,4 +223,90 @@ TEST(BoardProtocol, RandomBytesNeverDriveAHeaterPastItsLimit) {
         EXPECT_TRUE(line.rfind("OK", 0) == 0 || line.rfind("ERR ", 0) == 0) << line;
         start = end + 1;
     }
+}
+
+// ---- Triggered capture (ARM / FETCH / DISARM) ----
+
+namespace {
+std::vector<std::pair<uint16_t, uint16_t>> decodeData(const std::string& data) {
+    std::vector<std::pair<uint16_t, uint16_t>> points;
+    for (size_t k = 0; k + 4 <= data.size(); k += 4) {
+        uint16_t d = 0, t = 0;
+        EXPECT_TRUE(decodeCapturePoint(data.data() + k, &d, &t));
+        points.emplace_back(d, t);
+    }
+    return points;
+}
+}  // namespace
+
+TEST(BoardProtocolCapture, TakesOneReadingPerTriggerEdgeOnlyWhileArmed) {
+    Board b;
+    b.protocol.triggerEdge();  // not armed: ignored
+    EXPECT_EQ(b.send("#1 ARM 3 4 1000\n"), "#1 OK points=3\n");
+    EXPECT_EQ(b.send("#2 FETCH 0 256\n"), "#2 OK armed 0 0\n");
+    const uint32_t before = b.pins.sampled;
+    b.protocol.triggerEdge();
+    b.protocol.triggerEdge();
+    EXPECT_EQ(b.pins.sampled - before, 8u) << "4 conversions per edge";
+    std::string reply = b.send("#3 FETCH 0 256\n");
+    ASSERT_EQ(reply.rfind("#3 OK armed 2 0 ", 0), 0u) << reply;
+    // drop = 1000 per sample (+ a third of a count), thru 3000: rounded means
+    const auto points = decodeData(reply.substr(16, reply.size() - 17));
+    ASSERT_EQ(points.size(), 2u);
+    EXPECT_EQ(points[0], std::make_pair(uint16_t(1000), uint16_t(3000)));
+    b.protocol.triggerEdge();
+    b.protocol.triggerEdge();  // past the armed count: ignored
+    reply = b.send("#4 FETCH 2 256\n");
+    EXPECT_EQ(reply.rfind("#4 OK done 3 2 ", 0), 0u) << reply;
+    EXPECT_EQ(reply.size(), std::string("#4 OK done 3 2 ").size() + 4 + 1);
+    EXPECT_EQ(b.protocol.capturedPoints(), 3u);
+}
+
+TEST(BoardProtocolCapture, FetchesInChunksAndRefusesWhatIsNotThere) {
+    Board b;
+    b.send("ARM 600 1 1000\n");
+    for (int k = 0; k < 600; ++k) b.protocol.triggerEdge();
+    std::string reply = b.send("FETCH 0 256\n");
+    EXPECT_EQ(reply.size(), std::string("OK done 600 0 ").size() + 4 * 256 + 1);
+    reply = b.send("FETCH 512 256\n");
+    EXPECT_EQ(reply.size(), std::string("OK done 600 512 ").size() + 4 * 88 + 1);
+    EXPECT_EQ(b.send("FETCH 601 10\n"), "ERR 4 value out of range\n");
+    EXPECT_EQ(b.send("FETCH 0 257\n"), "ERR 4 value out of range\n");
+    EXPECT_EQ(b.send("ARM 8193 1 1000\n"), "ERR 4 value out of range\n");
+    EXPECT_EQ(b.send("ARM 10 17 1000\n"), "ERR 4 value out of range\n");
+    EXPECT_EQ(b.send("ARM 10 1 0\n"), "ERR 4 value out of range\n");
+    EXPECT_EQ(b.send("ARM 10 1\n"), "ERR 3 wrong number of arguments\n");
+}
+
+TEST(BoardProtocolCapture, TheAdcIsBusyWhileArmedAndTheTimeoutEndsTheCapture) {
+    Board b;
+    b.send("ARM 10 1 500\n");
+    EXPECT_EQ(b.send("READ 4\n"), "ERR 8 capture in progress\n");
+    EXPECT_EQ(b.send("SWEEP 0 0 10 4\n"), "ERR 8 capture in progress\n");
+    EXPECT_EQ(b.send("SETREAD 1 2 3 4 5 4\n"), "ERR 8 capture in progress\n");
+    EXPECT_EQ(b.send("SET 0 5\n"), "OK\n");  // heaters may still be set
+    b.protocol.triggerEdge();
+    b.pins.clockMs += 500;  // no more edges: the capture times out
+    b.protocol.tick();
+    b.protocol.triggerEdge();
+    EXPECT_EQ(b.send("FETCH 1 10\n"), "OK timeout 1 1\n");
+    EXPECT_EQ(b.send("READ 1\n").rfind("OK ", 0), 0u);
+    b.send("ARM 10 1 500\n");
+    EXPECT_EQ(b.send("DISARM\n"), "OK stopped 0\n");
+    EXPECT_EQ(b.send("READ 1\n").rfind("OK ", 0), 0u);
+}
+
+TEST(BoardProtocolCapture, TheEncodingRoundTripsEveryTwelveBitPair) {
+    for (uint32_t drop : {0u, 1u, 2047u, 4095u})
+        for (uint32_t thru : {0u, 63u, 64u, 4095u}) {
+            char text[4];
+            encodeCapturePoint(drop << 12 | thru, text);
+            for (char c : text) EXPECT_TRUE(c > 32 && c < 127 && c != '#');
+            uint16_t d = 0, t = 0;
+            ASSERT_TRUE(decodeCapturePoint(text, &d, &t));
+            EXPECT_EQ(d, drop);
+            EXPECT_EQ(t, thru);
+        }
+    uint16_t d, t;
+    EXPECT_FALSE(decodeCapturePoint("AB C", &d, &t));
 }

@@ -1,6 +1,7 @@
 // libFuzzer: arbitrary bytes into the board's protocol core (the firmware's
-// parser). Invariants: no heater ever above the configured limit, exactly one
-// well-formed reply line per request, nothing read out of bounds.
+// parser), with time passing and trigger edges between the bytes. Invariants:
+// no heater ever above the configured limit, exactly one well-formed reply
+// line per request, nothing read out of bounds, the capture never past its count.
 #include <cstdint>
 #include <cstdlib>
 #include <string>
@@ -58,11 +59,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             protocol.tick();
             continue;
         }
+        if (c == '\x1e') {  // nor this one: a trigger edge (exercises the capture)
+            protocol.triggerEdge();
+            continue;
+        }
         protocol.feed(c);
         lineFeeds += c == '\n';
     }
     for (int i = 0; i < 5; ++i)
         if (protocol.codes()[i] > kLimit) std::abort();
+    if (protocol.capturedPoints() > ringalign_fw::kMaxCapturePoints) std::abort();
     size_t replies = 0, start = 0;
     while (start < out.text.size()) {
         const size_t end = out.text.find('\n', start);

@@ -44,6 +44,15 @@ public:
         position_ = end + 1;
         return line;
     }
+    std::string readBytes(size_t count, std::chrono::milliseconds) override {
+        if (bytes_.size() - position_ < count) {
+            position_ = bytes_.size();
+            throw LinkTimeout("fuzz input: too few bytes");
+        }
+        std::string out = bytes_.substr(position_, count);
+        position_ += count;
+        return out;
+    }
     void discardInput() override {}
     void close() override {}
 
@@ -75,6 +84,12 @@ void exerciseDriver(const std::string& model, const std::string& replies) {
         attempt([&] { laser->waitUntilSettled(std::chrono::milliseconds(2)); });
         attempt([&] { laser->errorQueue(); });
         attempt([&] { laser->checkErrors(); });
+        attempt([&] { laser->configureSweep(SweepPlan{1549.0, 1551.0, 0.01, 10.0}); });
+        attempt([&] { laser->startSweep(); });
+        attempt([&] { laser->sweepRunning(); });
+        attempt([&] { laser->loggedPoints(); });
+        attempt([&] { laser->loggedWavelengthsNm({0, 1, 100}); });
+        attempt([&] { laser->stopSweep(); });
     } catch (const DeviceError&) {
         // connecting failed: a clear error is the right outcome
     }

@@ -17,6 +17,16 @@ typedef bool boolean;
 #define OUTPUT 0x1
 #define INPUT_PULLUP 0x2
 
+// WInterrupts.h: interrupt modes; on the Due every pin can interrupt and
+// digitalPinToInterrupt(p) is p itself.
+#define CHANGE 2
+#define FALLING 3
+#define RISING 4
+#define digitalPinToInterrupt(p) (p)
+typedef void (*voidFuncPtr)(void);
+extern void attachInterrupt(uint32_t pin, void (*callback)(void), uint32_t mode);
+extern void detachInterrupt(uint32_t pin);
+
 enum BitOrder { LSBFIRST = 0, MSBFIRST = 1 };
 
 // variant.h: the Due's analog inputs are digital pin numbers 54..65.

@@ -20,6 +20,10 @@ constexpr uint8_t kLdacPin = 8;           // common LDAC of every MAX509: a low 
 constexpr uint8_t kDropAdcPin = A0;       // drop-port TIA output
 constexpr uint8_t kThruAdcPin = A1;       // through-port TIA output
 constexpr uint16_t kSettleUs = 200;       // heater thermal settling before sampling
+// The laser's trigger output, through a level shifter (PROTOCOL.md: the Due's
+// pins take at most 3.3 V, the lasers' trigger outputs are 5 V TTL). Any Due
+// pin can interrupt; D2 is free of SPI and the DAC selects.
+constexpr uint8_t kTriggerPin = 2;
 
 // ---- MAX509 (Maxim 19-0155 Rev 2, 1/96) ----
 // Verified on the data sheet's first page (General Description, Features,
@@ -119,12 +123,23 @@ DuePins pins;
 SerialOut out;
 ringalign_fw::BoardProtocol* protocol = nullptr;
 
+// Each rising edge of the trigger: one reading of both photodiodes while a
+// capture is armed (BoardProtocol::triggerEdge, which ignores edges otherwise).
+// An edge that comes while the previous one is still being sampled waits as a
+// pending interrupt; a third one is lost, so edges must be further apart than
+// samples x 2 conversions (PROTOCOL.md, Triggered capture).
+void onTriggerEdge() {
+    if (protocol) protocol->triggerEdge();
+}
+
 }  // namespace
 
 void setup() {
     pins.begin();
     static ringalign_fw::BoardProtocol instance(makeConfig(), pins, out);  // heaters to 0 V here
     protocol = &instance;
+    pinMode(kTriggerPin, INPUT);  // driven by the level shifter; its pull-down holds it low without a cable
+    attachInterrupt(digitalPinToInterrupt(kTriggerPin), onTriggerEdge, RISING);
     Serial.begin(115200);
 }
 

@@ -14,7 +14,13 @@ constexpr int kMaxChannels = 16;
 constexpr size_t kMaxRequestBytes = 160;  // a longer line is refused (E_TOO_LONG)
 constexpr uint32_t kMaxSamples = 1024;    // 1024 x 4095 fits in 32 bits
 constexpr uint32_t kMinWatchdogMs = 50, kMaxWatchdogMs = 600000;
-constexpr const char* kFirmwareVersion = "1.0.0";
+// Triggered capture (ARM/FETCH/DISARM): one reading of both photodiodes per
+// trigger edge, kept as 24 bits (12 per photodiode): 32 KB of the Due's 96 KB.
+constexpr uint32_t kMaxCapturePoints = 8192;
+constexpr uint32_t kMaxCaptureSamples = 16;    // conversions averaged per edge (they must fit between edges)
+constexpr uint32_t kMaxFetchPoints = 256;      // per FETCH reply: 4 characters each, ~1 KB, ~90 ms at 115200
+constexpr uint32_t kMaxCaptureTimeoutMs = 600000;
+constexpr const char* kFirmwareVersion = "1.1.0";
 
 enum ErrorCode : uint8_t {
     E_MALFORMED = 1,   // not ASCII words and numbers, or a bad tag
@@ -24,7 +30,49 @@ enum ErrorCode : uint8_t {
     E_LIMIT = 5,       // heater code above the configured limit: refused, nothing changed
     E_TOO_LONG = 6,    // request longer than kMaxRequestBytes
     E_WATCHDOG = 7,    // the watchdog set every heater to 0 V since the last request
+    E_BUSY = 8,        // a capture is armed: the ADC belongs to the trigger until it ends
 };
+
+// Where a triggered capture stands (FETCH and DISARM report it by name).
+enum CaptureState : uint8_t { CAPTURE_IDLE, CAPTURE_ARMED, CAPTURE_DONE, CAPTURE_TIMEOUT, CAPTURE_STOPPED };
+
+inline const char* captureStateName(uint8_t state) {
+    switch (state) {
+        case CAPTURE_ARMED: return "armed";
+        case CAPTURE_DONE: return "done";
+        case CAPTURE_TIMEOUT: return "timeout";
+        case CAPTURE_STOPPED: return "stopped";
+        default: return "idle";
+    }
+}
+
+// The capture's compact encoding: each point is 24 bits, drop << 12 | thru
+// (mean ADC counts, rounded, 0..4095), as 4 characters of the base64
+// alphabet, most significant first. Printable, no spaces: 4 bytes per point.
+constexpr const char* kCaptureAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+inline int captureDigit(char c) {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+}
+inline void encodeCapturePoint(uint32_t packed, char out[4]) {
+    for (int i = 0; i < 4; ++i) out[i] = kCaptureAlphabet[(packed >> (18 - 6 * i)) & 63u];
+}
+// False for a character outside the alphabet.
+inline bool decodeCapturePoint(const char in[4], uint16_t* drop, uint16_t* thru) {
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) {
+        const int d = captureDigit(in[i]);
+        if (d < 0) return false;
+        v = (v << 6) | static_cast<uint32_t>(d);
+    }
+    *drop = static_cast<uint16_t>(v >> 12);
+    *thru = static_cast<uint16_t>(v & 0xfffu);
+    return true;
+}
 
 inline const char* errorText(uint8_t code) {
     switch (code) {
@@ -35,6 +83,7 @@ inline const char* errorText(uint8_t code) {
         case E_LIMIT: return "code above the heater limit";
         case E_TOO_LONG: return "request too long";
         case E_WATCHDOG: return "watchdog tripped: heaters were set to 0 V";
+        case E_BUSY: return "capture in progress";
         default: return "error";
     }
 }
@@ -110,12 +159,32 @@ public:
 
     // Called often by the main loop: the watchdog.
     void tick() {
+        if (captureState_ == CAPTURE_ARMED &&
+            static_cast<uint32_t>(hardware_.nowMs() - armedAtMs_) >= captureTimeoutMs_)
+            captureState_ = CAPTURE_TIMEOUT;  // the edges stopped coming (or never came)
         if (watchdogMs_ == 0 || tripped_) return;
         if (static_cast<uint32_t>(hardware_.nowMs() - lastRequestMs_) >= watchdogMs_) {
             zeroAll();
+            if (captureState_ == CAPTURE_ARMED) captureState_ = CAPTURE_STOPPED;
             tripped_ = true;
         }
     }
+
+    // One trigger edge: the firmware's interrupt handler (the emulator's
+    // trigger line) calls it. While armed, samples both photodiodes and keeps
+    // the reading; otherwise does nothing. Never called re-entrantly.
+    void triggerEdge() {
+        if (captureState_ != CAPTURE_ARMED) return;
+        const uint32_t index = captured_;
+        if (index >= captureTarget_) return;
+        uint32_t drop = 0, thru = 0;
+        hardware_.sampleAdc(captureSamples_, &drop, &thru);
+        capture_[index] = (roundedMean(drop, captureSamples_) << 12) | roundedMean(thru, captureSamples_);
+        captured_ = index + 1;  // published after the reading: FETCH only reads below it
+        if (index + 1 >= captureTarget_) captureState_ = CAPTURE_DONE;
+    }
+    uint8_t captureState() const { return captureState_; }
+    uint32_t capturedPoints() const { return captured_; }
 
 private:
     struct Words {
@@ -211,6 +280,7 @@ private:
             putField("settle_us", config_.settleUs);
             putField("watchdog_ms", watchdogMs_);
             putField("max_request", static_cast<uint32_t>(kMaxRequestBytes));
+            putField("capture_max", kMaxCapturePoints);
             end();
         } else if (!strcmp(cmd, "PING")) {
             if (args != 0) return error(E_ARGUMENTS);
@@ -234,6 +304,7 @@ private:
             end();
         } else if (!strcmp(cmd, "SETREAD")) {  // SETALL then READ: one round trip per reading
             if (args != config_.channels + 1) return error(E_ARGUMENTS);
+            if (captureState_ == CAPTURE_ARMED) return error(E_BUSY);
             const uint32_t n = v[config_.channels];
             if (n < 1 || n > kMaxSamples) return error(E_RANGE);
             for (int i = 0; i < config_.channels; ++i)
@@ -253,6 +324,7 @@ private:
         } else if (!strcmp(cmd, "READ")) {
             if (args != 1) return error(E_ARGUMENTS);
             if (v[0] < 1 || v[0] > kMaxSamples) return error(E_RANGE);
+            if (captureState_ == CAPTURE_ARMED) return error(E_BUSY);
             replyReading(v[0]);
         } else if (!strcmp(cmd, "SWEEP")) {
             if (args != 4 && args != 5) return error(E_ARGUMENTS);
@@ -260,6 +332,7 @@ private:
             if (ch >= config_.channels || n < 1 || n > kMaxSamples) return error(E_RANGE);
             if (stride < 1 || stride > 65535) return error(E_RANGE);
             if (from > config_.codeLimit || to > config_.codeLimit) return error(E_LIMIT);
+            if (captureState_ == CAPTURE_ARMED) return error(E_BUSY);
             const int step = to >= from ? static_cast<int>(stride) : -static_cast<int>(stride);
             const uint32_t points = (to >= from ? to - from : from - to) / stride + 1;
             beginOk();
@@ -276,6 +349,52 @@ private:
                 put(",");
                 putMean(thru, n);
             }
+            end();
+        } else if (!strcmp(cmd, "ARM")) {
+            if (args != 3) return error(E_ARGUMENTS);
+            if (v[0] < 1 || v[0] > kMaxCapturePoints || v[1] < 1 || v[1] > kMaxCaptureSamples || v[2] < 1 ||
+                v[2] > kMaxCaptureTimeoutMs)
+                return error(E_RANGE);
+            captureState_ = CAPTURE_IDLE;  // no edge is taken while the capture is set up
+            captured_ = 0;
+            captureTarget_ = v[0];
+            captureSamples_ = v[1];
+            captureTimeoutMs_ = v[2];
+            armedAtMs_ = hardware_.nowMs();
+            captureState_ = CAPTURE_ARMED;
+            beginOk();
+            putField("points", captureTarget_);
+            end();
+        } else if (!strcmp(cmd, "FETCH")) {
+            if (args != 2) return error(E_ARGUMENTS);
+            const uint32_t captured = captured_;
+            if (v[0] > captured || v[1] < 1 || v[1] > kMaxFetchPoints) return error(E_RANGE);
+            const uint8_t state = captureState_;
+            const uint32_t last = captured - v[0] > v[1] ? v[0] + v[1] : captured;
+            beginOk();
+            put(" ");
+            put(captureStateName(state));
+            put(" ");
+            putUnsigned(captured);
+            put(" ");
+            putUnsigned(v[0]);
+            if (last > v[0]) {
+                put(" ");
+                char digits[4];
+                for (uint32_t k = v[0]; k < last; ++k) {
+                    encodeCapturePoint(capture_[k], digits);
+                    out_.write(digits, 4);
+                }
+            }
+            end();
+        } else if (!strcmp(cmd, "DISARM")) {
+            if (args != 0) return error(E_ARGUMENTS);
+            if (captureState_ == CAPTURE_ARMED) captureState_ = CAPTURE_STOPPED;
+            beginOk();
+            put(" ");
+            put(captureStateName(captureState_));
+            put(" ");
+            putUnsigned(captured_);
             end();
         } else if (!strcmp(cmd, "SAFE")) {
             if (args != 0) return error(E_ARGUMENTS);
@@ -341,6 +460,11 @@ private:
         put("=");
         putUnsigned(v);
     }
+    // sum / n rounded to whole counts, at most 12 bits (a capture point's field)
+    static uint32_t roundedMean(uint32_t sum, uint32_t n) {
+        const uint32_t mean = (sum + n / 2) / n;
+        return mean > 0xfffu ? 0xfffu : mean;
+    }
     // sum / n with two decimals, in integers (no float printing on the Due).
     void putMean(uint32_t sum, uint32_t n) {
         uint32_t whole = sum / n;
@@ -385,6 +509,11 @@ private:
     uint32_t watchdogMs_ = 0;  // 0: off until the host asks
     uint32_t lastRequestMs_ = 0;
     bool tripped_ = false;
+    // The capture: the trigger's interrupt writes below, the main loop reads.
+    volatile uint8_t captureState_ = CAPTURE_IDLE;
+    volatile uint32_t captured_ = 0;
+    uint32_t captureTarget_ = 0, captureSamples_ = 1, captureTimeoutMs_ = 0, armedAtMs_ = 0;
+    uint32_t capture_[kMaxCapturePoints];
 };
 
 }  // namespace ringalign_fw
