@@ -23,6 +23,9 @@ struct AlignOptions : StationOptions {
     std::string sessionPath;
     bool json = false;
     bool noModel = false;
+    std::string spectra = "both";
+    int spectrumPoints = 1601;
+    CLI::Option* spectrumPointsOption = nullptr;
 };
 
 // The filter's design as the engineer knows it, for fast's model stage: the
@@ -77,6 +80,18 @@ Command addAlignCommand(CLI::App& root) {
                   "Session file to write (journaled to FILE.journal while the run goes on)")
         ->type_name("FILE");
     c->add_flag("--json", o->json, "Print the result as one JSON object");
+    c->add_option("--spectra", o->spectra,
+                  "Spectra of target +- 3 nm measured around the run: before and after it, after only, or none "
+                  "(on hardware, success is then the run finishing)")
+        ->check(quiet(CLI::IsMember({"none", "after", "both"})))
+        ->type_name("none|after|both")
+        ->capture_default_str();
+    o->spectrumPointsOption =
+        c->add_option("--spectrum-points", o->spectrumPoints,
+                      "Points in each spectrum (default: 1601 on hardware, 401 of them when stepped; 3001 on a "
+                      "simulator)")
+            ->type_name("N")
+            ->check(numberIn(3, 8192));
 
     const std::string sim = "Simulated station";
     o->addTo(*c, sim, "Hardware station");
@@ -100,6 +115,10 @@ Command addAlignCommand(CLI::App& root) {
                     options.alignment.method = methodFromName(o->method);
                     options.alignment.fast.model.design = modelDesign(*o);
                     options.sessionPath = o->sessionPath;
+                    if (o->spectrumPointsOption->count() || !o->sim) options.spectrumPoints = o->spectrumPoints;
+                    if (o->spectrumPointsOption->count()) o->maxSpectrumPoints = o->spectrumPoints;  // stepped too
+                    options.spectrumBefore = o->spectra == "both";
+                    options.spectrumAfter = o->spectra != "none";
                     std::unique_ptr<Station> station = makeStation(*o, o->targetNm);
                     const AlignmentRun run = runAlignment(*station, options);
                     if (o->json)

@@ -96,7 +96,7 @@ CLI::Option* addReadTimeOption(CLI::App& command, double& readTimeUs, const std:
 
 // The station of align and hold: a simulated chip (--sim, its chip options,
 // noise, drift, read time) or real instruments (--board, --laser,
-// --laser-model, --watchdog-ms), and the heater limit (cli_station.cpp).
+// --laser-model, --watchdog-ms, --sweep), and the heater limit (cli_station.cpp).
 struct StationOptions {
     bool sim = false;
     ChipSourceOptions chip;
@@ -107,6 +107,8 @@ struct StationOptions {
     CLI::Option* voltageLimitOption = nullptr;
     std::string boardPort, laserPort, laserModel;
     int watchdogMs = 10000;
+    std::string sweep = "swept";  // how the hardware station measures spectra (--sweep)
+    int maxSpectrumPoints = 0;    // stepped spectra's cap; 0: the station's default
     CLI::Option* simFlag = nullptr;
 
     // Adds the options in groups `sim` and `hw` (and --voltage-limit ungrouped).

@@ -34,6 +34,7 @@ struct EmulateOptions {
     CLI::Option* laserTuneOption = nullptr;
     long closeBoardAfter = -1, garbageEvery = 0, staleEvery = 0, delayEvery = 0, laserFaultAfter = -1;
     int delayMs = 0;
+    bool noTriggerCable = false;
 };
 
 devices::EmulatorOptions emulatorOptions(const EmulateOptions& e) {
@@ -63,6 +64,7 @@ devices::EmulatorOptions emulatorOptions(const EmulateOptions& e) {
     f.delayEvery = e.delayEvery;
     f.delay = std::chrono::milliseconds(e.delayMs);
     f.laserFaultAfter = e.laserFaultAfter;
+    f.triggerCableMissing = e.noTriggerCable;
     if (f.delayEvery > 0 && f.delay.count() == 0) throw UsageError("--delay-every needs --delay-ms");
     return o;
 }
@@ -100,6 +102,9 @@ void addFaultOptions(CLI::App& c, EmulateOptions& o) {
     c.add_option("--laser-fault-after", o.laserFaultAfter,
                  "The laser reports an LD temperature fault after K requests (-1: never)")
         ->type_name("K")->check(numberIn(-1L, 1L << 40))->capture_default_str()->group(g);
+    c.add_flag("--no-trigger-cable", o.noTriggerCable,
+               "The laser's trigger output reaches no board input: a swept spectrum is cut short")
+        ->group(g);
 }
 
 }  // namespace
@@ -109,7 +114,9 @@ Command addEmulateCommand(CLI::App& root) {
     CLI::App* c = root.add_subcommand(
         "emulate",
         "The virtual probe station: serves the controller board and a tunable laser on two pseudo-terminals "
-        "(symlinked at the LINK paths) over one simulated chip; prints 'ready', runs until SIGINT or SIGTERM");
+        "(symlinked at the LINK paths) over one simulated chip; prints 'ready', runs until SIGINT or SIGTERM. "
+        "Every byte is paced at its link's baud rate (board 115200, laser 9600) and the laser's trigger output "
+        "clocks the board's capture");
     c->add_option("--board", o->boardLink, "Path for the board link's symlink")->required()->type_name("LINK");
     c->add_option("--laser", o->laserLink, "Path for the laser link's symlink")->required()->type_name("LINK");
     c->add_option("--laser-model", o->laserModel, "Laser whose command set is served")

@@ -36,6 +36,13 @@ void StationOptions::addTo(CLI::App& c, const std::string& simGroup, const std::
         ->check(numberIn(0, 600000))
         ->capture_default_str()
         ->group(hw);
+    c.add_option("--sweep", sweep,
+                 "How the laser measures spectra: one continuous sweep clocking the board by its trigger output "
+                 "(needs the trigger cable), or stepped point by point")
+        ->check(quiet(CLI::IsMember({"swept", "stepped"})))
+        ->type_name("swept|stepped")
+        ->capture_default_str()
+        ->group(hw);
     simFlag->excludes(board)->excludes(laser);
 }
 
@@ -53,6 +60,8 @@ std::unique_ptr<Station> makeStation(const StationOptions& o, double targetNm) {
         devices::HardwareStationOptions h;
         h.voltageLimitV = o.voltageLimitOption->count() ? o.voltageLimitV : -1;
         h.watchdogMs = o.watchdogMs;
+        h.sweep = o.sweep == "stepped" ? devices::SpectrumSweep::Stepped : devices::SpectrumSweep::Swept;
+        if (o.maxSpectrumPoints > 0) h.maxSpectrumPoints = o.maxSpectrumPoints;
         devices::LaserOptions laserOptions;
         laserOptions.pollInterval = std::chrono::milliseconds(2);  // a stepped spectrum polls "settled?" often
         auto station = devices::HardwareStation::open(o.boardPort, o.laserPort, o.laserModel, h, {}, laserOptions);

@@ -122,9 +122,11 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
     const double lo = o.targetNm - o.spectrumHalfWidthNm, hi = o.targetNm + o.spectrumHalfWidthNm;
     try {
         station.setWavelengthNm(o.targetNm);
-        run.spectrumBefore = station.measureSpectrum(lo, hi, o.spectrumPoints);
-        run.metricsBefore = measurePassband(run.spectrumBefore, o.targetNm);
-        if (journal) {
+        if (o.spectrumBefore) {
+            run.spectrumBefore = station.measureSpectrum(lo, hi, o.spectrumPoints);
+            run.metricsBefore = measurePassband(run.spectrumBefore, o.targetNm);
+        }
+        if (journal && o.spectrumBefore) {
             // so that a run cut off mid-alignment still shows where it started
             header.spectrumBefore = run.spectrumBefore;
             header.metricsBefore = run.metricsBefore;
@@ -134,7 +136,7 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
         if (run.result.aborted) {
             // the user asked to stop: heaters safe at once, no after-sweep to wait for
             station.safeState();
-        } else {
+        } else if (o.spectrumAfter) {
             run.spectrumAfter = station.measureSpectrum(lo, hi, o.spectrumPoints);
             run.metricsAfter = measurePassband(run.spectrumAfter, o.targetNm);
         }
@@ -160,10 +162,12 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
         run.phaseErrorRad = sim->phaseErrorRad(o.targetNm, run.result.codes);
         run.dropShortfallDb = sim->dropShortfallDb(o.targetNm, run.result.codes);
         run.success = finished && run.dropShortfallDb <= o.successToleranceDb;
-    } else {
+    } else if (o.spectrumAfter) {
         const PassbandMetrics& m = run.metricsAfter;
         run.success = finished && std::fabs(m.centerNm - o.targetNm) <= o.centreToleranceNm &&
                       m.rippleDb < o.maxRippleDb;  // NaN (undetermined) fails both
+    } else {
+        run.success = finished;  // no spectrum after the run: nothing to judge the passband by
     }
     if (journal) sessionWrite([&] { journal->finish(sessionRecord(header, run, "")); });
     return run;

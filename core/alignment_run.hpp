@@ -45,6 +45,8 @@ struct AlignmentRunOptions {
     // Spectra before and after: target +- halfWidth (2.5 FSR of the paper's rings shows a neighbour passband).
     double spectrumHalfWidthNm = 3.0;
     int spectrumPoints = 3001;
+    // Which spectra to measure: before and after the run (both), after only, or none.
+    bool spectrumBefore = true, spectrumAfter = true;
     // Success on simulators: drop at the target within this of the perfectly aligned filter's.
     double successToleranceDb = 0.2;
     // Success on hardware, where the aligned peak is not known: the passband's

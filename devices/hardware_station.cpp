@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "error.hpp"
+
+using ringalign::devices::laser_detail::formatted;
 
 namespace ringalign::devices {
 
@@ -124,8 +127,15 @@ void HardwareStation::setWavelengthNm(double wavelengthNm) {
     wavelengthNm_ = wavelengthNm;
 }
 
+const char* spectrumSweepName(SpectrumSweep sweep) { return sweep == SpectrumSweep::Swept ? "swept" : "stepped"; }
+
 Spectrum HardwareStation::measureSpectrum(double startNm, double stopNm, int points) {
     if (points < 2 || !(stopNm > startNm)) throw InputError("spectrum: need stop > start and at least 2 points");
+    return options_.sweep == SpectrumSweep::Swept ? measureSwept(startNm, stopNm, points)
+                                                  : measureStepped(startNm, stopNm, points);
+}
+
+Spectrum HardwareStation::measureStepped(double startNm, double stopNm, int points) {
     if (options_.maxSpectrumPoints >= 2) points = std::min(points, options_.maxSpectrumPoints);
     applyPending();
     const double home = wavelengthNm_;
@@ -157,6 +167,124 @@ std::string HardwareStation::description() const {
     const BoardInfo& info = board_->info();
     return "board " + board_->port() + " (" + info.name + " fw " + info.firmwareVersion + ") + " +
            laser_->modelName() + " (" + laser_->identity() + ")";
+}
+
+}  // namespace ringalign::devices
+
+namespace ringalign::devices {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+const char* const kTriggerCable =
+    "check the trigger cable from the laser's trigger output to the board's trigger input (D2, through the level "
+    "shifter)";
+}  // namespace
+
+Spectrum HardwareStation::measureSwept(double startNm, double stopNm, int points) {
+    // The step on the laser's 0.1 pm grid, rounded down: at least `points` pulses over the span.
+    SweepPlan plan;
+    plan.startNm = std::round(startNm * 1e4) / 1e4;
+    plan.stopNm = std::round(stopNm * 1e4) / 1e4;
+    plan.stepNm = std::max(1e-4, std::floor((plan.stopNm - plan.startNm) / (points - 1) * 1e4 + 1e-6) / 1e4);
+    const int capacity = board_->info().captureMaxPoints;
+    if (capacity > 0 && plan.points() > capacity)
+        throw InputError("spectrum: " + std::to_string(plan.points()) + " points, the board captures at most " +
+                         std::to_string(capacity) + " per sweep");
+    const SweepSpeedRange speeds = laser_->sweepSpeedRange();
+    plan.speedNmPerS = std::clamp(std::floor(plan.stepNm * options_.triggerRateHz * 10) / 10, speeds.min, speeds.max);
+    if (plan.speedNmPerS / plan.stepNm > 1.5 * options_.triggerRateHz)
+        throw InputError("spectrum: a step of " + std::to_string(plan.stepNm * 1e3) +
+                         " pm is too fine for the board's trigger rate at the laser's slowest sweep speed");
+    applyPending();
+    const double home = wavelengthNm_;
+    if (!configuredSweep_ || configuredSweep_->startNm != plan.startNm || configuredSweep_->stopNm != plan.stopNm ||
+        configuredSweep_->stepNm != plan.stepNm || configuredSweep_->speedNmPerS != plan.speedNmPerS) {
+        configuredSweep_.reset();
+        laser_->configureSweep(plan);
+        configuredSweep_ = plan;
+    }
+    const std::vector<Reading> readings = captureSweep(plan);
+    checkSweepLog(plan, static_cast<int>(readings.size()));
+    const double dropPerT = options_.detector.dropVoltsPerTransmission();
+    const double thruPerT = options_.detector.thruVoltsPerTransmission();
+    Spectrum s;
+    for (size_t k = 0; k < readings.size(); ++k) {
+        // computed from the settings: reading the whole log over the laser's link would take longer than the sweep
+        s.wavelengthNm.push_back(plan.startNm + plan.stepNm * static_cast<double>(k));
+        s.dropDb.push_back(powerToDb(readings[k].drop / dropPerT));
+        s.thruDb.push_back(powerToDb(readings[k].thru / thruPerT));
+    }
+    setWavelengthNm(home);
+    return s;
+}
+
+std::vector<Reading> HardwareStation::captureSweep(const SweepPlan& plan) {
+    const int n = plan.points();
+    const double sweepSeconds = (plan.stopNm - plan.startNm) / plan.speedNmPerS;
+    // The board gives up by itself if the pulses stop: the sweep's time, twice, plus the laser's start.
+    const auto boardTimeout = std::chrono::milliseconds(static_cast<long>(2000 * sweepSeconds) + 10000);
+    board_->armCapture(n, options_.samplesPerEdge, boardTimeout);
+    std::vector<Reading> readings;
+    bool laserDone = false;
+    try {
+        laser_->startSweep();
+        auto lastNews = Clock::now();
+        while (static_cast<int>(readings.size()) < n) {
+            checkAbort();
+            const CaptureChunk chunk = board_->fetchCapture(static_cast<int>(readings.size()));
+            readings.insert(readings.end(), chunk.readings.begin(), chunk.readings.end());
+            if (!chunk.readings.empty()) {
+                lastNews = Clock::now();
+                continue;
+            }
+            if (chunk.state != "armed") break;  // the board's own timeout, or disarmed: cut short
+            if (laserDone) break;  // the laser finished and the last fetch brought nothing more
+            if (Clock::now() - lastNews > std::chrono::milliseconds(200)) {
+                laserDone = !laser_->sweepRunning();  // silent for a while: is the sweep over?
+                lastNews = Clock::now();
+            } else {
+                std::this_thread::sleep_for(std::chrono::milliseconds(10));
+            }
+        }
+    } catch (...) {
+        try {  // aborted or a fault: neither instrument keeps going
+            board_->disarmCapture();
+            laser_->stopSweep();
+        } catch (const std::exception&) {
+        }
+        throw;
+    }
+    if (static_cast<int>(readings.size()) < n) {
+        board_->disarmCapture();
+        if (!laserDone) laser_->stopSweep();
+        throw DeviceError("sweep cut short: the board took " + std::to_string(readings.size()) + " of " +
+                          std::to_string(n) + " trigger pulses while the laser swept " +
+                          formatted("%.4f", plan.startNm) + "-" + formatted("%.4f", plan.stopNm) + " nm; " +
+                          kTriggerCable + ", or measure with --sweep stepped");
+    }
+    const auto deadline = Clock::now() + std::chrono::seconds(5);
+    while (!laserDone && laser_->sweepRunning()) {  // the last pulse is at the stop wavelength: done at once
+        if (Clock::now() > deadline) throw DeviceError(laser_->modelName() + ": still sweeping after its last pulse");
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return readings;
+}
+
+void HardwareStation::checkSweepLog(const SweepPlan& plan, int points) {
+    const int logged = laser_->loggedPoints();
+    if (logged != points)
+        throw DeviceError(laser_->modelName() + " logged " + std::to_string(logged) + " wavelengths, the board took " +
+                          std::to_string(points) + " trigger pulses; " + kTriggerCable);
+    const std::vector<int> pulses{0, points / 2, points - 1};
+    if (laser_->logReadSeconds(pulses, logged) > options_.maxLogCheckSeconds) return;  // the count is the check
+    const std::vector<double> nm = laser_->loggedWavelengthsNm(pulses);
+    for (size_t i = 0; i < pulses.size(); ++i) {
+        const double expected = plan.startNm + plan.stepNm * pulses[i];
+        if (std::abs(nm[i] - expected) > std::max(0.5 * plan.stepNm, 0.002))
+            throw DeviceError(laser_->modelName() + ": pulse " + std::to_string(pulses[i]) + " was logged at " +
+                              formatted("%.4f", nm[i]) + " nm, the sweep settings put it at " +
+                              formatted("%.4f", expected) + " nm");
+    }
 }
 
 }  // namespace ringalign::devices

@@ -9,6 +9,7 @@
 // setting first (applyPending()).
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,12 @@
 #include "station.hpp"
 
 namespace ringalign::devices {
+
+// How spectra are measured: the laser's continuous sweep clocking the board's
+// triggered capture (needs the trigger cable and board firmware 1.1), or the
+// laser stepped and the board read at every wavelength.
+enum class SpectrumSweep { Swept, Stepped };
+const char* spectrumSweepName(SpectrumSweep sweep);
 
 struct HardwareStationOptions {
     int rings = 0;                      // heaters in use (first N channels); 0: every board channel
@@ -31,6 +38,15 @@ struct HardwareStationOptions {
     // A stepped laser takes a few round trips per wavelength: spectra asked
     // with more points are measured at this many, evenly spaced over the span.
     int maxSpectrumPoints = 401;
+    SpectrumSweep sweep = SpectrumSweep::Swept;
+    // Swept: conversions averaged per trigger pulse, and the pulse rate the
+    // sweep speed is chosen for (the board samples 2 x samplesPerEdge
+    // conversions per pulse; PROTOCOL.md, Triggered capture).
+    int samplesPerEdge = 4;
+    double triggerRateHz = 10000;
+    // Swept: the laser's log is checked at a few pulses when reading them
+    // takes at most this long on its link; otherwise only its point count.
+    double maxLogCheckSeconds = 0.5;
     // Volts at the ADC per unit optical transmission, to show spectra in dB of
     // the input (a calibration of the detector chain; defaults: the paper's setup).
     DetectorChain detector;
@@ -61,9 +77,14 @@ public:
 
     void setWavelengthNm(double wavelengthNm) override;
     double wavelengthNm() const override { return wavelengthNm_; }
-    // Steps the laser and reads both photodiodes at each point (at most
-    // options.maxSpectrumPoints points).
+    // Swept (default): one continuous sweep, both photodiodes captured at
+    // every trigger pulse, at least `points` points (the step rounded down to
+    // the laser's 0.1 pm); a sweep whose pulses stop coming (no trigger
+    // cable) is a DeviceError naming the cable. Stepped: the laser stepped,
+    // both photodiodes read at each point (at most options.maxSpectrumPoints).
     Spectrum measureSpectrum(double startNm, double stopNm, int points) override;
+    SpectrumSweep spectrumSweep() const { return options_.sweep; }
+    void setSpectrumSweep(SpectrumSweep sweep) { options_.sweep = sweep; }
     void safeState() override;
     double voltageForCode(double code) const override;
     double voltageLimitV() const override { return voltageForCode(limitCode_); }
@@ -79,6 +100,11 @@ public:
 
 private:
     int clampCode(double code) const;
+    Spectrum measureStepped(double startNm, double stopNm, int points);
+    Spectrum measureSwept(double startNm, double stopNm, int points);
+    // The capture of one sweep (readings in ADC volts), or DeviceError if it was cut short.
+    std::vector<Reading> captureSweep(const SweepPlan& plan);
+    void checkSweepLog(const SweepPlan& plan, int points);
 
     std::unique_ptr<BoardClient> board_;
     std::unique_ptr<TunableLaser> laser_;
@@ -90,6 +116,7 @@ private:
     std::vector<int> applied_;  // what the board holds (all channels)
     std::vector<int> pending_;  // set, not yet sent; empty: none
     double wavelengthNm_ = 0;
+    std::optional<SweepPlan> configuredSweep_;  // the laser holds it: the same plan again is not re-sent
 };
 
 }  // namespace ringalign::devices

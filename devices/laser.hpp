@@ -28,6 +28,19 @@ struct PowerRangeMw {
     double min = 0, max = 0;
 };
 
+// A continuous one-way sweep with a trigger pulse every step: pulse k at
+// startNm + k * stepNm, k = 0 .. points() - 1.
+struct SweepPlan {
+    double startNm = 0, stopNm = 0;
+    double stepNm = 0;
+    double speedNmPerS = 0;
+    int points() const;
+};
+// The sweep speeds a model takes, nm/s.
+struct SweepSpeedRange {
+    double min = 0, max = 0;
+};
+
 struct LaserOptions {
     std::chrono::milliseconds replyTimeout{1000};  // per reply
     int attempts = 3;                              // per command, then DeviceError
@@ -74,6 +87,25 @@ public:
     virtual std::vector<std::string> errorQueue() = 0;
     // errorQueue(), and a DeviceError naming every entry if there were any.
     void checkErrors();
+
+    // ---- Swept measurement (all three models) ----
+    virtual SweepSpeedRange sweepSpeedRange() const = 0;
+    // Sets the sweep up and reads every setting back (DeviceError if one did
+    // not take; InputError for a plan outside the laser's range or speeds).
+    virtual void configureSweep(const SweepPlan& plan) = 0;
+    // Starts the configured sweep: after a start delay the first pulse comes at the start wavelength.
+    virtual void startSweep() = 0;
+    // Whether the sweep is still preparing or running.
+    virtual bool sweepRunning() = 0;
+    virtual void stopSweep() = 0;
+    // Wavelengths the laser logged in the last sweep: how many, and those of
+    // the given pulses (nm). Where the instrument only hands out its whole
+    // log (TSL-570, TSL-550), loggedWavelengthsNm reads all of it: see
+    // logReadSeconds.
+    virtual int loggedPoints() = 0;
+    virtual std::vector<double> loggedWavelengthsNm(const std::vector<int>& pulses) = 0;
+    // What reading those pulses' log costs on this link, s (10 bits a byte).
+    virtual double logReadSeconds(const std::vector<int>& pulses, int loggedPoints) const = 0;
 };
 
 // The three models, in the spelling --laser-model takes.
@@ -139,6 +171,15 @@ protected:
 
     // Writes one command line; no reply expected.
     void send(const std::string& command);
+    // Writes a query and reads an IEEE 488.2 definite-length block
+    // (#<n><length><bytes>) and the terminator after it; the bytes.
+    std::string queryBlock(const std::string& command, std::chrono::milliseconds timeout);
+    // Writes a command and reads exactly `count` bytes and the terminator (the TSL-550's log).
+    std::string queryBytes(const std::string& command, size_t count, std::chrono::milliseconds timeout);
+    // Time `bytes` take on this link (10 bits each).
+    double linkSeconds(double bytes) const;
+    // InputError unless the plan fits the range and the speeds.
+    void checkSweepPlan(const SweepPlan& plan) const;
     // Writes a command and reads reply lines until `accept` takes one (it parses
     // into its captures), with up to options.attempts tries. Throws DeviceError
     // naming the command and the last reply; LinkClosed passes straight through.
@@ -161,6 +202,7 @@ protected:
     PowerRangeMw powerRange_;
     LaserOptions options_;
     bool commandedOutput_ = false;
+    int baud_ = 9600;  // the link's rate (laserLink), for logReadSeconds
 
 private:
     std::unique_ptr<Transport> transport_;

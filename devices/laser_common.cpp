@@ -29,6 +29,11 @@ void TunableLaser::checkErrors() {
     throw DeviceError(message);
 }
 
+int SweepPlan::points() const {
+    if (!(stepNm > 0) || !(stopNm > startNm)) return 0;
+    return static_cast<int>(std::floor((stopNm - startNm) / stepNm + 1e-6)) + 1;
+}
+
 const std::vector<std::string>& laserModelNames() {
     static const std::vector<std::string> names{"santec-tsl570", "keysight-8164b", "santec-tsl550"};
     return names;
@@ -160,7 +165,57 @@ bool containsNoCase(const std::string& text, const std::string& part) {
 
 SerialLaser::SerialLaser(std::string model, std::unique_ptr<Transport> transport, const LaserOptions& options,
                          char terminator)
-    : model_(std::move(model)), options_(options), transport_(std::move(transport)), terminator_(terminator) {}
+    : model_(std::move(model)), options_(options), transport_(std::move(transport)), terminator_(terminator) {
+    baud_ = laserLink(model_).serial.baud;
+}
+
+double SerialLaser::linkSeconds(double bytes) const { return bytes * 10.0 / baud_; }
+
+void SerialLaser::checkSweepPlan(const SweepPlan& plan) const {
+    const SweepSpeedRange speeds = sweepSpeedRange();
+    if (plan.points() < 2 || !range_.contains(plan.startNm) || !range_.contains(plan.stopNm))
+        throw InputError(model_ + ": a sweep needs start < stop within " + formatNm(range_.min) + " to " +
+                         formatNm(range_.max) + " and a step giving at least 2 points");
+    if (!(plan.speedNmPerS >= speeds.min && plan.speedNmPerS <= speeds.max))
+        throw InputError(model_ + ": sweep speed " + formatted("%.2f", plan.speedNmPerS) + " nm/s is outside " +
+                         formatted("%.1f", speeds.min) + " to " + formatted("%.1f", speeds.max) + " nm/s");
+    if (plan.stepNm < 1e-4) throw InputError(model_ + ": the trigger step resolves 0.1 pm at best");
+}
+
+std::string SerialLaser::queryBlock(const std::string& command, std::chrono::milliseconds timeout) {
+    try {
+        transport_->discardInput();
+        transport_->write(command + terminator_, options_.replyTimeout);
+        const std::string head = transport_->readBytes(2, timeout);
+        if (head[0] != '#' || head[1] < '1' || head[1] > '9')
+            throw DeviceError(where() + ": '" + command + "' answered '" + printable(head) + "', not a data block");
+        const std::string digits = transport_->readBytes(static_cast<size_t>(head[1] - '0'), timeout);
+        double length = 0;
+        if (!parseNumber(digits, length) || length < 0 || length > 64e6)
+            throw DeviceError(where() + ": '" + command + "' block length '" + printable(digits) + "'");
+        std::string bytes = transport_->readBytes(static_cast<size_t>(length), timeout);
+        transport_->readLine(terminator_, options_.replyTimeout, 4);  // the terminator after the block
+        return bytes;
+    } catch (const LinkClosed&) {
+        throw;
+    } catch (const LinkTimeout& e) {
+        throw DeviceError(where() + ": '" + command + "': " + e.what());
+    }
+}
+
+std::string SerialLaser::queryBytes(const std::string& command, size_t count, std::chrono::milliseconds timeout) {
+    try {
+        transport_->discardInput();
+        transport_->write(command + terminator_, options_.replyTimeout);
+        std::string bytes = transport_->readBytes(count, timeout);
+        transport_->readLine(terminator_, options_.replyTimeout, 4);
+        return bytes;
+    } catch (const LinkClosed&) {
+        throw;
+    } catch (const LinkTimeout& e) {
+        throw DeviceError(where() + ": '" + command + "': " + e.what());
+    }
+}
 
 std::string SerialLaser::where() const { return model_ + " on " + transport_->name(); }
 

@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <functional>
 #include <initializer_list>
@@ -40,6 +42,20 @@ std::string format(const char* pattern, double value) { return laser_detail::for
 
 double mwToDbm(double mw) { return mw > 0 ? 10 * std::log10(mw) : -40.0; }
 double dbmToMw(double dbm) { return std::pow(10.0, dbm / 10); }
+
+// IEEE 488.2 definite-length block: '#', the count of length digits, the
+// length, then the bytes.
+std::string definiteBlock(const std::string& payload) {
+    const std::string length = std::to_string(payload.size());
+    return "#" + std::to_string(length.size()) + length + payload;
+}
+// Little-endian bytes of a value ("Intel byte order" in the Santec and Keysight manuals).
+template <typename T>
+void appendLittleEndian(std::string& out, T value) {
+    unsigned char bytes[sizeof(T)];
+    std::memcpy(bytes, &value, sizeof(T));
+    for (size_t i = 0; i < sizeof(T); ++i) out += static_cast<char>(bytes[i]);  // x86 and ARM hosts: little-endian
+}
 
 // ---- SCPI ----
 
@@ -279,6 +295,15 @@ protected:
             alerts_.pop_front();
             return alert;
         }
+        if (matches(line, {"SYSTem", "COMMunicate", "CODe"})) {  // command set: 0 legacy (nm), 1 SCPI (m)
+            if (q) return std::to_string(commandSet_);
+            double code = 0;
+            if (!numberParam(line, code)) return std::nullopt;
+            if (code != 0 && code != 1) return outOfRange();
+            commandSet_ = static_cast<int>(code);
+            return std::nullopt;
+        }
+        if (auto reply = sweepCommand(line)) return *reply;
         if (matches(line, {"WAVelength", "MINimum"}) && q) return wavelengthText(kMinNm);
         if (matches(line, {"WAVelength", "MAXimum"}) && q) return wavelengthText(kMaxNm);
         if (matches(line, {"WAVelength", "UNIT"})) {
@@ -331,10 +356,88 @@ private:
         return true;
     }
     std::string wavelengthText(double nm) const {
+        if (commandSet_ == 1) return thz_ ? format("%.8e", kSpeedOfLightNmTHz / nm * 1e12) : format("%.8e", nm * 1e-9);
         return thz_ ? format("%.5f", kSpeedOfLightNmTHz / nm) : format("%.4f", nm);
+    }
+    // A wavelength parameter in nm (the SCPI command set takes metres).
+    bool wavelengthParam(const ScpiLine& line, double& nm) {
+        if (!numberParam(line, nm)) return false;
+        if (commandSet_ == 1) nm *= 1e9;
+        return true;
     }
     std::string powerText(double mw) const { return mw_ ? format("%.2f", mw) : format("%.2f", mwToDbm(mw)); }
 
+    // The sweep and trigger commands (TSL-570 manual, SCPI command set):
+    // nullopt if `line` is none of them, else the reply (itself optional).
+    std::optional<std::optional<std::string>> sweepCommand(const ScpiLine& line) {
+        const bool q = line.query;
+        using Reply = std::optional<std::optional<std::string>>;
+        auto setting = [&](double& value, double min, double max, double scale, const char* pattern) -> Reply {
+            if (q) return Reply(std::optional<std::string>(format(pattern, value / scale)));
+            double v = 0;
+            if (!numberParam(line, v)) return Reply(std::optional<std::string>());
+            v *= scale;
+            if (!(v >= min && v <= max)) return Reply(outOfRange());
+            value = v;
+            return Reply(std::optional<std::string>());
+        };
+        const double nmScale = commandSet_ == 1 ? 1e9 : 1;
+        const char* nmPattern = commandSet_ == 1 ? "%.8e" : "%.4f";
+        if (matches(line, {"WAVelength", "SWEep", "STARt"})) return setting(sweep_.startNm, kMinNm, kMaxNm, nmScale, nmPattern);
+        if (matches(line, {"WAVelength", "SWEep", "STOP"})) return setting(sweep_.stopNm, kMinNm, kMaxNm, nmScale, nmPattern);
+        if (matches(line, {"WAVelength", "SWEep", "SPEed"}))
+            return setting(sweep_.speedNmPerS, 1, 200, commandSet_ == 1 ? 1e9 : 1, commandSet_ == 1 ? "%.8e" : "%.1f");
+        if (matches(line, {"TRIGger", "OUTPut", "STEP"}))
+            return setting(sweep_.triggerStepNm, 0.0001, 160, nmScale, nmPattern);
+        if (matches(line, {"WAVelength", "SWEep", "MODe"})) {
+            double mode = sweepMode_;
+            Reply r = setting(mode, 0, 3, 1, "%.0f");
+            sweepMode_ = static_cast<int>(mode);
+            sweep_.continuousOneWay = sweepMode_ == 1;  // 0 step one-way, 1 continuous one-way, 2/3 two-way
+            return r;
+        }
+        if (matches(line, {"WAVelength", "SWEep", "CYCLes"})) return setting(cycles_, 0, 999, 1, "%.0f");
+        if (matches(line, {"WAVelength", "SWEep", "DELay"})) return setting(delayS_, 0, 999.9, 1, "%.1f");
+        if (matches(line, {"TRIGger", "OUTPut"})) {  // 0 none, 1 at the stop, 2 at the start, 3 every step
+            double mode = triggerMode_;
+            Reply r = setting(mode, 0, 3, 1, "%.0f");
+            triggerMode_ = static_cast<int>(mode);
+            sweep_.triggerPerStep = triggerMode_ == 3;
+            return r;
+        }
+        if (matches(line, {"WAVelength", "SWEep", "[STATe]"})) {
+            if (q) {  // 0 stopped, 1 running, 3 waiting for a trigger, 4 preparing
+                const SweepPhase p = sweepPhaseLocked();
+                return Reply(std::optional<std::string>(p == SweepPhase::Idle ? "0" : p == SweepPhase::Running ? "1" : "4"));
+            }
+            bool start = false;
+            if (!boolParam(line, start)) return Reply(std::optional<std::string>());
+            if (!start) {
+                stopSweepLocked();
+            } else if (cycles_ != 1 || !startSweepLocked()) {
+                pushError(-221, "Settings conflict");  // one continuous one-way sweep with the LD on is emulated
+            }
+            return Reply(std::optional<std::string>());
+        }
+        if (matches(line, {"READout", "POINts"}) && q)
+            return Reply(std::optional<std::string>(std::to_string(loggedWavelengthsLocked().size())));
+        if (matches(line, {"READout", "DATa"}) && q) {
+            std::string bytes;
+            for (double nm : loggedWavelengthsLocked()) {
+                if (commandSet_ == 1) {
+                    appendLittleEndian(bytes, nm * 1e-9);  // 8-byte doubles, metres
+                } else {
+                    appendLittleEndian(bytes, static_cast<std::int32_t>(std::lround(nm * 1e4)));  // 0.1 pm units
+                }
+            }
+            return Reply(std::optional<std::string>(definiteBlock(bytes)));
+        }
+        return std::nullopt;
+    }
+
+    int commandSet_ = 0;
+    int sweepMode_ = 1, triggerMode_ = 0;
+    double cycles_ = 1, delayS_ = 0;
     bool thz_ = false;
     bool mw_ = false;  // power-up unit: dBm
     std::deque<std::string> alerts_;
@@ -370,6 +473,7 @@ protected:
     // driver takes both).
     std::optional<std::string> modelCommand(const ScpiLine& line) override {
         const bool q = line.query;
+        if (!line.nodes.empty() && mnemonicMatches(line.nodes[0], "TRIGger")) return trigger(line);
         if (line.nodes.empty() || !mnemonicMatches(line.nodes[0], "SOURce")) return undefinedHeader();
         // Only slot 0 holds a laser; a module-less slot is "hardware missing".
         if (line.suffixes[0] != 0) {
@@ -400,6 +504,10 @@ protected:
         }
         if (matches(line, {"SOURce", "[CHANnel]", "POWer", "[LEVel]", "[IMMediate]", "[AMPLitude]"}))
             return power(line);
+        if (line.nodes.size() >= 3 && mnemonicMatches(line.nodes[1], "WAVelength") &&
+            mnemonicMatches(line.nodes[2], "SWEep"))
+            return sweepCommand(line);
+        if (line.nodes.size() >= 2 && mnemonicMatches(line.nodes[1], "READout")) return readout(line);
         return undefinedHeader();
     }
 
@@ -471,7 +579,150 @@ private:
         return value;
     }
 
+    // :TRIGger0:OUTPut DISabled|STFinished|SWSTarted|SWFinished (8164B
+    // programming guide); only STFinished (a pulse when a sweep step
+    // finishes) clocks the board.
+    std::optional<std::string> trigger(const ScpiLine& line) {
+        if (line.suffixes[0] != 0 && line.suffixes[0] != -1) {
+            pushError(-241, "Hardware missing");
+            return std::nullopt;
+        }
+        if (!matches(line, {"TRIGger", "[CHANnel]", "OUTPut"})) return undefinedHeader();
+        if (line.query) return triggerOutput_;
+        if (!oneParam(line)) return std::nullopt;
+        const std::string p = upper(line.params[0]);
+        static const std::pair<const char*, const char*> modes[] = {
+            {"DISABLED", "DIS"}, {"AVGOVER", "AVG"}, {"MEASURE", "MEAS"}, {"MODULATION", "MOD"},
+            {"STFINISHED", "STF"}, {"SWSTARTED", "SWST"}, {"SWFINISHED", "SWF"}};
+        for (const auto& [longForm, shortForm] : modes)
+            if (p == longForm || p == shortForm) {
+                triggerOutput_ = shortForm;
+                sweep_.triggerPerStep = triggerOutput_ == "STF";
+                return std::nullopt;
+            }
+        pushError(-224, "Illegal parameter value");
+        return std::nullopt;
+    }
+
+    // :SOURce0:WAVelength:SWEep:... The continuous sweep with lambda logging.
+    std::optional<std::string> sweepCommand(const ScpiLine& line) {
+        const bool q = line.query;
+        auto nmSetting = [&](double& valueNm, double minNm, double maxNm) -> std::optional<std::string> {
+            if (q) return keysightNumber(valueNm * 1e-9);
+            const std::optional<double> nm = numberWithUnitParam(line, [](double value, const std::string& unit) {
+                return scaleBySuffix(value, unit, {{"", 1e9}, {"M", 1e9}, {"NM", 1}, {"PM", 1e-3}, {"UM", 1e3}});
+            });
+            if (!nm) return std::nullopt;
+            if (!(*nm >= minNm && *nm <= maxNm)) return outOfRange();
+            valueNm = *nm;
+            return std::nullopt;
+        };
+        if (matches(line, {"SOURce", "[CHANnel]", "WAVelength", "SWEep", "STARt"}))
+            return nmSetting(sweep_.startNm, kMinNm, kMaxNm);
+        if (matches(line, {"SOURce", "[CHANnel]", "WAVelength", "SWEep", "STOP"}))
+            return nmSetting(sweep_.stopNm, kMinNm, kMaxNm);
+        if (matches(line, {"SOURce", "[CHANnel]", "WAVelength", "SWEep", "STEP", "[WIDTh]"}))
+            return nmSetting(sweep_.triggerStepNm, 0.0001, 200);
+        if (matches(line, {"SOURce", "[CHANnel]", "WAVelength", "SWEep", "SPEed"})) {
+            if (q) return keysightNumber(sweep_.speedNmPerS * 1e-9);
+            const std::optional<double> speed = numberWithUnitParam(line, [](double value, const std::string& unit) {
+                return scaleBySuffix(value, unit, {{"", 1e9}, {"M/S", 1e9}, {"NM/S", 1}, {"PM/S", 1e-3}});
+            });
+            if (!speed) return std::nullopt;
+            if (!(*speed >= 0.5 && *speed <= 80)) return outOfRange();
+            sweep_.speedNmPerS = *speed;
+            return std::nullopt;
+        }
+        if (matches(line, {"SOURce", "[CHANnel]", "WAVelength", "SWEep", "MODE"}))
+            return word(line, mode_, {{"STEP", "STEP"}, {"MANUAL", "MAN"}, {"CONTINUOUS", "CONT"}});
+        if (matches(line, {"SOURce", "[CHANnel]", "WAVelength", "SWEep", "REPeat"}))
+            return word(line, repeat_, {{"ONEWAY", "ONEW"}, {"TWOWAY", "TWOW"}});
+        if (matches(line, {"SOURce", "[CHANnel]", "WAVelength", "SWEep", "CYCLes"})) {
+            if (q) return "+" + std::to_string(cycles_);
+            double n = 0;
+            if (!oneParam(line) || !parseNumber(line.params[0], n) || n < 0 || n > 999 || n != std::floor(n))
+                return outOfRange();
+            cycles_ = static_cast<int>(n);
+            return std::nullopt;
+        }
+        if (matches(line, {"SOURce", "[CHANnel]", "WAVelength", "SWEep", "LLOGging"})) {
+            if (q) return std::string(sweep_.logging ? "+1" : "+0");
+            bool on = false;
+            if (boolParam(line, on)) sweep_.logging = on;
+            return std::nullopt;
+        }
+        if (matches(line, {"SOURce", "[CHANnel]", "WAVelength", "SWEep", "CHECkparams"}) && q)
+            return checkParams();
+        if (matches(line, {"SOURce", "[CHANnel]", "WAVelength", "SWEep", "[STATe]"})) {
+            if (q) return std::string(sweepPhaseLocked() == SweepPhase::Idle ? "+0" : "+1");
+            if (!oneParam(line)) return std::nullopt;
+            const std::string p = upper(line.params[0]);
+            if (p == "0" || p == "STOP") {
+                stopSweepLocked();
+            } else if (p == "1" || p == "START") {
+                if (checkParams() != "0,OK" || !startSweepLocked()) pushError(-221, "Settings conflict");
+            } else {
+                pushError(-224, "Illegal parameter value");
+            }
+            return std::nullopt;
+        }
+        return undefinedHeader();
+    }
+
+    // What :WAVelength:SWEep:CHECkparams? says of the settings.
+    std::string checkParams() const {
+        if (mode_ != "CONT") return "368,Sweep mode: only CONTinuous is emulated";
+        if (repeat_ != "ONEW") return "368,Repeat mode: only ONEWay is emulated";
+        if (!(sweep_.stopNm > sweep_.startNm)) return "368,Start wavelength must be smaller than stop wavelength";
+        if (!sweep_.logging) return "0,OK";
+        if (cycles_ != 1) return "368,Lambda logging needs exactly one cycle";
+        return "0,OK";
+    }
+
+    // :SOURce0:READout:POINts? LLOGging, :READout:DATA? LLOGging, and
+    // :READout:DATA:BLOCk? LLOGging,<offset>,<count> (8-byte doubles, metres).
+    std::optional<std::string> readout(const ScpiLine& line) {
+        if (!line.query || line.params.empty() || !mnemonicMatches(upper(line.params[0]), "LLOGging"))
+            return parameterNotAllowed();
+        const std::vector<double> log = loggedWavelengthsLocked();
+        if (matches(line, {"SOURce", "[CHANnel]", "READout", "POINts"}))
+            return "+" + std::to_string(log.size());
+        size_t first = 0, count = log.size();
+        if (matches(line, {"SOURce", "[CHANnel]", "READout", "DATA", "BLOCk"})) {
+            double offset = 0, n = 0;
+            if (line.params.size() != 3 || !parseNumber(line.params[1], offset) || !parseNumber(line.params[2], n) ||
+                offset < 0 || n < 1 || offset + n > static_cast<double>(log.size()))
+                return outOfRange();
+            first = static_cast<size_t>(offset);
+            count = static_cast<size_t>(n);
+        } else if (!matches(line, {"SOURce", "[CHANnel]", "READout", "DATA"}) || line.params.size() != 1) {
+            return undefinedHeader();
+        }
+        std::string bytes;
+        for (size_t k = first; k < first + count; ++k) appendLittleEndian(bytes, log[k] * 1e-9);
+        return definiteBlock(bytes);
+    }
+
+    // A parameter that is one of a few words (long and short form); its short form kept.
+    std::optional<std::string> word(const ScpiLine& line, std::string& value,
+                                    std::initializer_list<std::pair<const char*, const char*>> choices) {
+        if (line.query) return value;
+        if (!oneParam(line)) return std::nullopt;
+        const std::string p = upper(line.params[0]);
+        for (const auto& [longForm, shortForm] : choices)
+            if (p == longForm || p == shortForm) {
+                value = shortForm;
+                sweep_.continuousOneWay = mode_ == "CONT" && repeat_ == "ONEW";
+                return std::nullopt;
+            }
+        pushError(-224, "Illegal parameter value");
+        return std::nullopt;
+    }
+
     bool watts_ = false;  // power-up unit: dBm
+    std::string triggerOutput_ = "DIS";
+    std::string mode_ = "STEP", repeat_ = "ONEW";
+    int cycles_ = 1;
 };
 
 // ---- Santec TSL-550, Santec command set ----
@@ -496,6 +747,7 @@ protected:
             return std::string();
         }
         if ((command == "SO" || command == "SC") && argument.empty()) return std::string();  // shutter: no effect here
+        if (auto reply = sweepCommand(command, argument)) return *reply;
         if (command == "WA") {
             const std::string before = format("%.4f", wavelengthNm_);
             double nm = 0;
@@ -519,6 +771,56 @@ protected:
     void faultLocked(LaserFault) override {}  // reported through SU's digits
 
 private:
+    // The sweep and trigger commands (as the TSL-550 drivers use them): a
+    // setting answers the value in effect after it, out of range leaves it.
+    std::optional<std::string> sweepCommand(const std::string& command, const std::string& argument) {
+        auto setting = [&](double& value, double min, double max, const char* pattern) {
+            double v = 0;
+            if (!argument.empty() && parseNumber(argument, v) && v >= min && v <= max) value = v;
+            return format(pattern, value);
+        };
+        if (command == "SS") return setting(sweep_.startNm, kMinNm, kMaxNm, "%.4f");
+        if (command == "SE") return setting(sweep_.stopNm, kMinNm, kMaxNm, "%.4f");
+        if (command == "SN") return setting(sweep_.speedNmPerS, 1, 100, "%.1f");
+        if (command == "SA") return setting(delayS_, 0, 999.9, "%.1f");
+        if (command == "TW") return setting(sweep_.triggerStepNm, 0.0001, 160, "%.4f");
+        if (command == "SZ") return setting(cycles_, 1, 999, "%.0f");
+        if (command == "SM") {  // 1 continuous one-way ... 12 (see the drivers' table)
+            std::string reply = setting(mode_, 1, 12, "%.0f");
+            sweep_.continuousOneWay = mode_ == 1;
+            return reply;
+        }
+        if (command == "TM") {  // trigger output: 0 none, 1 at the stop, 2 at the start, 3 every step
+            std::string reply = setting(triggerMode_, 0, 3, "%.0f");
+            sweep_.triggerPerStep = triggerMode_ == 3;
+            return reply;
+        }
+        if (command == "SG" && argument.empty()) {
+            if (cycles_ == 1) startSweepLocked();  // settings that cannot run: SK stays 0
+            return std::string();
+        }
+        if (command == "SQ" && argument.empty()) {
+            stopSweepLocked();
+            return std::string();
+        }
+        if (command == "SK" && argument.empty()) {  // 0 stopped, 1 running, 3 waiting for a trigger, 4 going to the start
+            const SweepPhase p = sweepPhaseLocked();
+            return std::string(p == SweepPhase::Idle ? "0" : p == SweepPhase::Running ? "1" : "4");
+        }
+        if (command == "TN" && argument.empty()) return std::to_string(loggedWavelengthsLocked().size());
+        if (command == "TA" && argument.empty()) {  // the log: 4 bytes per point, big-endian, 0.1 pm units
+            std::string bytes;
+            for (double nm : loggedWavelengthsLocked()) {
+                const auto v = static_cast<std::uint32_t>(std::lround(nm * 1e4));
+                for (int shift = 24; shift >= 0; shift -= 8) bytes += static_cast<char>((v >> shift) & 0xff);
+            }
+            return bytes;
+        }
+        return std::nullopt;
+    }
+
+    double delayS_ = 0, cycles_ = 1, mode_ = 1, triggerMode_ = 0;
+
     std::string status() const {
         const int operation = (tuningLocked() ? 1 : 0) + (ldComingUpLocked() ? 2 : 0);
         std::string s = ldCommanded_ ? "-" : "";
@@ -558,7 +860,55 @@ std::optional<std::string> LaserEmulation::handle(const std::string& line) {
 
 LaserEmulation::TimePoint LaserEmulation::now() const { return options_.clock(); }
 
+int SweepTimeline::edgesBy(TimePoint t) const {
+    if (edges <= 0 || t < firstEdge) return 0;
+    const TimePoint until = std::min(t, end);
+    const double nm = speedNmPerS * std::chrono::duration<double>(until - firstEdge).count();
+    return std::clamp(static_cast<int>(std::floor(nm / stepNm + 1e-9)) + 1, 0, edges);
+}
+
+bool LaserEmulation::startSweepLocked() {
+    const SweepSettings& w = sweep_;
+    if (!(w.stopNm > w.startNm) || !(w.speedNmPerS > 0) || !w.continuousOneWay || !ldOnLocked()) return false;
+    if (w.triggerPerStep && !(w.triggerStepNm > 0)) return false;
+    SweepTimeline t;
+    t.run = timeline_ ? timeline_->run + 1 : 1;
+    t.firstEdge = now() + options_.sweepStartDelay;
+    t.end = t.firstEdge + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                              std::chrono::duration<double>((w.stopNm - w.startNm) / w.speedNmPerS));
+    t.startNm = w.startNm;
+    t.stepNm = w.triggerStepNm;
+    t.speedNmPerS = w.speedNmPerS;
+    t.edges = w.triggerPerStep ? static_cast<int>(std::floor((w.stopNm - w.startNm) / w.triggerStepNm + 1e-9)) + 1 : 0;
+    timeline_ = t;
+    sweepOwnsWavelength_ = true;
+    return true;
+}
+
+void LaserEmulation::stopSweepLocked() {
+    if (timeline_ && now() < timeline_->end) timeline_->end = std::max(now(), timeline_->firstEdge);
+}
+
+LaserEmulation::SweepPhase LaserEmulation::sweepPhaseLocked() const {
+    if (!timeline_ || now() >= timeline_->end) return SweepPhase::Idle;
+    return now() < timeline_->firstEdge ? SweepPhase::Preparing : SweepPhase::Running;
+}
+
+std::vector<double> LaserEmulation::loggedWavelengthsLocked() const {
+    std::vector<double> log;
+    if (!timeline_ || !sweep_.logging) return log;
+    const int n = timeline_->edgesBy(now());
+    for (int k = 0; k < n; ++k) log.push_back(timeline_->wavelengthAtEdgeNm(k));
+    return log;
+}
+
+std::optional<SweepTimeline> LaserEmulation::sweepTimeline() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return timeline_;
+}
+
 void LaserEmulation::tuneTo(double nm) {
+    sweepOwnsWavelength_ = false;
     previousWavelengthNm_ = emittedWavelengthLocked();
     wavelengthNm_ = nm;
     tuneStart_ = now();
@@ -574,6 +924,11 @@ bool LaserEmulation::ldComingUpLocked() const { return ldCommanded_ && now() < l
 bool LaserEmulation::ldOnLocked() const { return ldCommanded_ && !ldComingUpLocked(); }
 
 double LaserEmulation::emittedWavelengthLocked() const {
+    if (sweepOwnsWavelength_ && timeline_) {
+        const auto t = std::min(now(), timeline_->end);
+        if (t <= timeline_->firstEdge) return timeline_->startNm;
+        return timeline_->startNm + timeline_->speedNmPerS * std::chrono::duration<double>(t - timeline_->firstEdge).count();
+    }
     if (!tuningLocked() || options_.tuneTime.count() <= 0) return wavelengthNm_;
     const double fraction = std::chrono::duration<double>(now() - tuneStart_).count() /
                             std::chrono::duration<double>(options_.tuneTime).count();

@@ -15,6 +15,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace ringalign::devices {
 
@@ -24,8 +25,25 @@ struct LaserEmulationOptions {
     bool outputOn = false;
     std::chrono::milliseconds tuneTime{30};   // a wavelength change takes this long
     std::chrono::milliseconds ldOnTime{50};   // switching the diode on takes this long
+    // From a sweep's start command to its first trigger pulse at the start
+    // wavelength (going there and getting up to speed).
+    std::chrono::milliseconds sweepStartDelay{150};
     // Time source (tests may step time by hand); default steady_clock::now.
     std::function<std::chrono::steady_clock::time_point()> clock;
+};
+
+// A sweep's trigger output, as the emulator wires it to the board: a pulse at
+// every step from the start wavelength on, the wavelength moving linearly.
+struct SweepTimeline {
+    using TimePoint = std::chrono::steady_clock::time_point;
+    long run = 0;                // which sweep (1, 2, ...)
+    TimePoint firstEdge{};       // at the start wavelength, after the start delay
+    TimePoint end{};             // at the stop wavelength, or where the sweep was stopped
+    double startNm = 0, stepNm = 0, speedNmPerS = 0;
+    int edges = 0;               // pulses a whole sweep gives (0: trigger output off)
+    // Pulses given by `t`.
+    int edgesBy(TimePoint t) const;
+    double wavelengthAtEdgeNm(int k) const { return startNm + stepNm * k; }
 };
 
 enum class LaserFault {
@@ -55,6 +73,8 @@ public:
     bool outputCommanded() const;
     bool settled() const;
     long commandCount() const;
+    // The current or last sweep's trigger output; none before the first sweep.
+    std::optional<SweepTimeline> sweepTimeline() const;
 
     void injectFault(LaserFault fault);
     void clearFaults();
@@ -77,6 +97,25 @@ protected:
     bool ldOnLocked() const;  // on and up
     double emittedWavelengthLocked() const;
 
+    // The sweep every model shares: continuous, one way, once, a trigger
+    // pulse per step; each model maps its own commands onto these settings.
+    struct SweepSettings {
+        double startNm = 1540, stopNm = 1560;
+        double speedNmPerS = 10;
+        double triggerStepNm = 0.001;
+        bool triggerPerStep = false;   // trigger output at every step
+        bool continuousOneWay = true;  // the only mode emulated in motion
+        bool logging = true;           // the wavelength log (8164B: lambda logging)
+    };
+    enum class SweepPhase { Idle, Preparing, Running };
+    // Starts a sweep with sweep_; false (nothing starts) if the settings cannot run.
+    bool startSweepLocked();
+    void stopSweepLocked();
+    SweepPhase sweepPhaseLocked() const;
+    // One logged wavelength per trigger pulse given so far.
+    std::vector<double> loggedWavelengthsLocked() const;
+    SweepSettings sweep_;
+
     std::string model_;
     char terminator_;
     LaserEmulationOptions options_;
@@ -89,6 +128,8 @@ protected:
     bool temperatureFault_ = false;
     bool currentFault_ = false;
     long commands_ = 0;
+    std::optional<SweepTimeline> timeline_;
+    bool sweepOwnsWavelength_ = false;  // the light follows the sweep until the next tuning
     mutable std::mutex mutex_;
 };
 

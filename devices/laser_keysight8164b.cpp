@@ -10,7 +10,18 @@
 //   :sour0:pow:stat 1|0 / ?   laser output on/off
 //   *OPC?                     1 once pending operations are complete
 //   :system:error?            <code>,"<text>"; +0,"No error" when empty
+// The sweep (continuous, one way, lambda logging, a trigger per step):
+//   :sour0:wav:swe:mode CONT / :rep ONEW / :cycl 1
+//   :sour0:wav:swe:star|stop|step <x>NM, :spe <x>NM/S   queries answer in m, m/s
+//   :sour0:wav:swe:llog 1     lambda logging (needs CONT, one cycle)
+//   :trig0:outp STF           a pulse when each sweep step finishes
+//   :sour0:wav:swe:chec?      0,OK when the settings can sweep
+//   :sour0:wav:swe:stat 1|0 / ?   start / stop; +1 while sweeping
+//   :sour0:read:poin? llog    points logged
+//   :sour0:read:data:block? llog,<offset>,<count>  part of the log (8-byte doubles, m)
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "laser.hpp"
 
@@ -41,11 +52,64 @@ public:
     }
     std::vector<std::string> errorQueue() override { return drainScpiErrors(":system:error?"); }
 
+    SweepSpeedRange sweepSpeedRange() const override { return {0.5, 80.0}; }
+
+    void configureSweep(const SweepPlan& plan) override {
+        checkSweepPlan(plan);
+        send(":sour0:wav:swe:mode CONT");
+        send(":sour0:wav:swe:rep ONEW");
+        send(":sour0:wav:swe:cycl 1");
+        send(formatted(":sour0:wav:swe:star %.4fNM", plan.startNm));
+        send(formatted(":sour0:wav:swe:stop %.4fNM", plan.stopNm));
+        send(formatted(":sour0:wav:swe:step %.4fNM", plan.stepNm));
+        send(formatted(":sour0:wav:swe:spe %.4fNM/S", plan.speedNmPerS));
+        send(":sour0:wav:swe:llog 1");
+        send(":trig0:outp STF");
+        const std::string check = query(":sour0:wav:swe:chec?", [](const std::string& r) { return r.find(',') != std::string::npos; });
+        if (check.rfind("0,", 0) != 0 && check.rfind("+0,", 0) != 0)
+            throw DeviceError(where() + ": the sweep settings do not check out: " + printable(check));
+        expectNm(":sour0:wav:swe:star?", plan.startNm);
+        expectNm(":sour0:wav:swe:stop?", plan.stopNm);
+        expectNm(":sour0:wav:swe:step?", plan.stepNm);
+        checkErrors();
+    }
+    void startSweep() override { send(":sour0:wav:swe:stat 1"); }
+    bool sweepRunning() override {
+        bool on = false;
+        query(":sour0:wav:swe:stat?", [&](const std::string& reply) { return parseOnOff(reply, on); });
+        return on;
+    }
+    void stopSweep() override { send(":sour0:wav:swe:stat 0"); }
+    int loggedPoints() override { return static_cast<int>(queryNumber(":sour0:read:poin? llog", 0, 1e6)); }
+    std::vector<double> loggedWavelengthsNm(const std::vector<int>& pulses) override {
+        std::vector<double> out;
+        for (int k : pulses) {  // one block per pulse: a few bytes each, however long the log
+            const std::string block = queryBlock(":sour0:read:data:block? llog," + std::to_string(k) + ",1",
+                                                 options_.replyTimeout);
+            if (block.size() != 8) throw DeviceError(where() + ": log point " + std::to_string(k) + " is not 8 bytes");
+            double m = 0;
+            std::memcpy(&m, block.data(), 8);  // little-endian, as the host
+            out.push_back(m * 1e9);
+        }
+        return out;
+    }
+    double logReadSeconds(const std::vector<int>& pulses, int) const override {
+        return linkSeconds(60.0 * static_cast<double>(pulses.size()));
+    }
+
 protected:
     void sendWavelength(double nm) override { send(formatted(":sour0:wav %.4fNM", nm)); }
     void sendPower(double mw) override { send(formatted(":sour0:pow %.2fMW", mw)); }  // SCPI: MW is milliwatt
     void sendOutput(bool on) override { send(on ? ":sour0:pow:stat 1" : ":sour0:pow:stat 0"); }
     bool busy(std::chrono::milliseconds replyTimeout) override { return !operationComplete(replyTimeout); }
+
+private:
+    void expectNm(const std::string& query, double nm) {
+        const double value = queryNumber(query, 0, 1) * 1e9;
+        if (std::abs(value - nm) > 2e-4)
+            throw DeviceError(where() + ": " + query + " reads " + formatted("%.4f nm", value) + ", expected " +
+                              formatted("%.4f nm", nm));
+    }
 };
 
 }  // namespace

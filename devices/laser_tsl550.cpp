@@ -12,6 +12,13 @@
 //                      digit 1 operation status (0 = complete)
 //   *IDN?              SANTEC,TSL-550,<serial>,<firmware>
 // It has no error queue: errorQueue() reports SU's error digits.
+// The sweep (continuous, one way, a trigger pulse per step, the wavelength log):
+//   SM1 continuous one-way, SZ1 one sweep, SS<nm> / SE<nm> start / end,
+//   SN<nm/s> speed (1-100), TM3 trigger output at every step of TW<nm>,
+//   SG start, SQ stop, SK 0 stopped / 1 running / 3 waiting / 4 going to the start,
+//   TN points logged, TA the log (4 bytes per point, big-endian, 0.1 pm).
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include "laser.hpp"
@@ -62,6 +69,45 @@ public:
         return errors;
     }
 
+    SweepSpeedRange sweepSpeedRange() const override { return {1.0, 100.0}; }
+
+    void configureSweep(const SweepPlan& plan) override {
+        checkSweepPlan(plan);
+        command_("SM1");
+        command_("SZ1");
+        command_(formatted("SS%.4f", plan.startNm));
+        command_(formatted("SE%.4f", plan.stopNm));
+        command_(formatted("SN%.1f", plan.speedNmPerS));
+        command_("TM3");
+        command_(formatted("TW%.4f", plan.stepNm));
+        // a setting's answer may be the value from before: read each back
+        expectSetting("SS", plan.startNm, 2e-4);
+        expectSetting("SE", plan.stopNm, 2e-4);
+        expectSetting("SN", plan.speedNmPerS, 0.051);
+        expectSetting("TW", plan.stepNm, 2e-4);
+        expectSetting("SM", 1, 0);
+        expectSetting("TM", 3, 0);
+        checkErrors();
+    }
+    void startSweep() override { command_("SG"); }
+    bool sweepRunning() override { return queryNumber("SK", 0, 9) != 0; }
+    void stopSweep() override { command_("SQ"); }
+    int loggedPoints() override { return static_cast<int>(queryNumber("TN", 0, 65535)); }
+    std::vector<double> loggedWavelengthsNm(const std::vector<int>& pulses) override {
+        const int n = loggedPoints();
+        const std::string bytes = queryBytes(
+            "TA", 4u * static_cast<size_t>(n), std::chrono::milliseconds(1000 + static_cast<long>(linkSeconds(4.0 * n) * 1e3)));
+        std::vector<double> out;
+        for (int k : pulses) {
+            if (k < 0 || k >= n) throw DeviceError(where() + ": pulse " + std::to_string(k) + " is not in the log");
+            std::uint32_t v = 0;
+            for (int i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(bytes[4 * k + i]);
+            out.push_back(v * 1e-4);
+        }
+        return out;
+    }
+    double logReadSeconds(const std::vector<int>&, int points) const override { return linkSeconds(4.0 * points + 12); }
+
 protected:
     void sendWavelength(double nm) override { command_(formatted("WA%.4f", nm)); }
     void sendPower(double mw) override { command_(formatted("LP%.2f", mw)); }
@@ -79,6 +125,12 @@ protected:
     }
 
 private:
+    void expectSetting(const std::string& query, double expected, double tolerance) {
+        const double value = queryNumber(query, -1e9, 1e9);
+        if (std::abs(value - expected) > tolerance)
+            throw DeviceError(where() + ": " + query + " reads " + formatted("%.4f", value) + ", expected " +
+                              formatted("%.4f", expected));
+    }
     Status status() {
         Status s;
         query("SU", [&](const std::string& reply) { return parseStatus(reply, s); });

@@ -24,8 +24,10 @@ struct Outcome {
     bool heatersWithinLimit;
 };
 
-Outcome alignThroughEmulator(const std::string& model, AlignmentMethod method, const std::string& die) {
+Outcome alignThroughEmulator(const std::string& model, AlignmentMethod method, const std::string& die,
+                             bool pacedLinks = true) {
     EmulatorOptions o;
+    o.pacedLinks = pacedLinks;
     o.chip = demoDie(die);
     o.laserModel = model;
     o.laser.tuneTime = milliseconds(2);
@@ -78,7 +80,8 @@ INSTANTIATE_TEST_SUITE_P(EachLaserModel, HardwareAlign,
                          ::testing::Values("santec-tsl570", "keysight-8164b", "santec-tsl550"));
 
 TEST(HardwareAlignPaper, PaperMethodAlignsThroughTheEmulatorWithOnBoardSweeps) {
-    const Outcome o = alignThroughEmulator("santec-tsl570", AlignmentMethod::Paper, "B");
+    // unpaced: the paper method's many 4 KB sweep replies would take 15 s at 115200 baud
+    const Outcome o = alignThroughEmulator("santec-tsl570", AlignmentMethod::Paper, "B", false);
     EXPECT_LT(o.dropBelowAlignedDb, 3.0);
     EXPECT_TRUE(o.heatersWithinLimit);
     // the brute line searches cost one round trip per sweep, not 256
