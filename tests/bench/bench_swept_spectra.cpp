@@ -25,7 +25,8 @@ EmulatorOptions emulated(const std::string& model, const std::string& die, bool 
     EmulatorOptions o;
     o.chip = demoDie(die);
     o.laserModel = model;
-    o.pacedLinks = paced;  // the lasers' own tuning (30 ms) and sweep start (150 ms) as by default
+    o.pacedLinks = paced;  // paced: the lasers' own tuning (30 ms) and sweep start (150 ms) as by default
+    if (!paced) o.laser.tuneTime = o.laser.ldOnTime = milliseconds(1);  // the stepped reference, quickly
     return o;
 }
 
@@ -44,6 +45,7 @@ double since(steady_clock::time_point t) { return duration<double>(steady_clock:
 }  // namespace
 
 int main() {
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);
     std::printf("1. align, fast, die B at 1550 nm, spectra before and after of 1601 points over +- 3 nm, paced links\n");
     std::printf("%-16s %9s %9s %9s %8s %8s\n", "laser", "wall s", "align s", "spectra", "points", "aligned");
     for (const auto& model : laserModelNames()) {
