@@ -64,6 +64,7 @@ inline devices::EmulatorOptions emulatedStation() {
     options.laserModel = "santec-tsl570";
     options.laser.tuneTime = std::chrono::milliseconds(1);
     options.laser.ldOnTime = std::chrono::milliseconds(1);
+    options.pacedLinks = false;  // the window's behaviour, not the links' speed, is under test
     return options;
 }
 

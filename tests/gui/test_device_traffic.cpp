@@ -105,7 +105,7 @@ private slots:
         const long lines = window.trafficLines() - linesBefore;
         // Batched at the snapshot rate (~30 Hz, plus one before each of the worker's own log lines).
         qInfo("traffic: %ld lines in %d batches over %.1f s", lines, batches, runS);
-        QVERIFY(lines > 1000);
+        QVERIFY(lines > 300);  // the alignment's round trips and the two swept spectra's fetches
         QVERIFY(batches * 10 < lines);
         QVERIFY(batches <= 35 * runS + 30);
         sampler.stop();

@@ -19,8 +19,8 @@ class UnplugTest : public QObject {
 private slots:
     void unpluggedBoardShowsInTheStatus() {
         EmulatorOptions options = emulatedStation();
-        // Past connecting and the 401-point spectrum before the run, into the alignment.
-        options.faults.closeBoardAfter = 600;
+        // Past connecting and the swept spectrum before the run (a few dozen requests), into the alignment.
+        options.faults.closeBoardAfter = 100;
         Emulator emulator(options);
         emulator.start();
 
