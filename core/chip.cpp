@@ -399,15 +399,19 @@ double SimulatedChip::thruNoiseSigmaV() const {
     return dropNoiseSigmaV() * spec_.detector.thruTransimpedanceOhm / spec_.detector.transimpedanceOhm;
 }
 
-double SimulatedChip::adcSample(double volts, double sigmaV) {
+double SimulatedChip::adcSample(double volts, double sigmaV, NoiseStream& noise) const {
     const DetectorChain& d = spec_.detector;
     const double levels = std::ldexp(1.0, d.adcBits) - 1.0;
-    const double noisy = volts + sigmaV * gauss_(noise_);
+    const double noisy = volts + sigmaV * noise.gauss(noise.engine);
     const double code = std::clamp(std::round(noisy / d.adcFullScaleV * levels), 0.0, levels);
     return code * d.adcFullScaleV / levels;
 }
 
 Reading SimulatedChip::read(double wavelengthNm, const std::vector<double>& codes) {
+    return static_cast<const SimulatedChip&>(*this).read(wavelengthNm, codes, noise_);
+}
+
+Reading SimulatedChip::read(double wavelengthNm, const std::vector<double>& codes, NoiseStream& noise) const {
     double drop, thru;
     transmissions(wavelengthNm, codes, drop, thru);
     const DetectorChain& d = spec_.detector;
@@ -415,8 +419,8 @@ Reading SimulatedChip::read(double wavelengthNm, const std::vector<double>& code
     const double dropSigma = dropNoiseSigmaV(), thruSigma = thruNoiseSigmaV();
     Reading r;
     for (int k = 0; k < d.samplesPerRead; ++k) {
-        r.drop += adcSample(dropV, dropSigma);
-        r.thru += adcSample(thruV, thruSigma);
+        r.drop += adcSample(dropV, dropSigma, noise);
+        r.thru += adcSample(thruV, thruSigma, noise);
     }
     r.drop /= d.samplesPerRead;
     r.thru /= d.samplesPerRead;

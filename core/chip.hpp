@@ -71,6 +71,14 @@ ChipSpec randomChip(std::uint64_t seed, const FilterDesign& design);
 // The demo wafer: dies "A".."D", whose initial spectra look like Fig. 12(a).
 ChipSpec demoDie(const std::string& die);
 
+// A detector noise stream: an engine and its normal distribution (which keeps
+// half of each pair it draws), seeded once.
+struct NoiseStream {
+    explicit NoiseStream(std::uint64_t seed) : engine(seed) {}
+    std::mt19937_64 engine;
+    std::normal_distribution<double> gauss{0.0, 1.0};
+};
+
 // The chip's physics at a wavelength and heater codes.
 class SimulatedChip {
 public:
@@ -99,6 +107,8 @@ public:
     FilterFields fields(double wavelengthNm, const std::vector<double>& codes) const;
     // Photodetector readings (ADC volts) averaged over the chain's samples, with noise.
     Reading read(double wavelengthNm, const std::vector<double>& codes);
+    // The same chain with noise from `noise` (a spectrum's own stream), the reads' stream untouched.
+    Reading read(double wavelengthNm, const std::vector<double>& codes, NoiseStream& noise) const;
     // Noise-free, unquantised readings: what a perfect detector chain would give.
     Reading idealReading(double wavelengthNm, const std::vector<double>& codes) const;
     Spectrum spectrum(double startNm, double stopNm, int points, const std::vector<double>& codes) const;
@@ -118,13 +128,12 @@ public:
 private:
     ChipSpec spec_;
     FilterResponse response_;
-    std::mt19937_64 noise_;
-    std::normal_distribution<double> gauss_{0.0, 1.0};
+    NoiseStream noise_;
     std::vector<double> thermoPhaseRadPerK_;
     double temperatureChangeK_ = 0;
 
     void transmissions(double wavelengthNm, const std::vector<double>& codes, double& drop, double& thru) const;
-    double adcSample(double volts, double sigmaV);
+    double adcSample(double volts, double sigmaV, NoiseStream& noise) const;
 };
 
 }  // namespace ringalign

@@ -8,7 +8,10 @@
 namespace ringalign {
 
 ChipStation::ChipStation(ChipSpec spec, double wavelengthNm, std::uint64_t noiseSeed)
-    : chip_(std::move(spec), noiseSeed), wavelengthNm_(0), codes_(chip_.spec().ringCount(), 0.0) {
+    : chip_(std::move(spec), noiseSeed),
+      spectrumNoise_(noiseSeed ^ 0x5bd1e995u),  // another stream from the same seed
+      wavelengthNm_(0),
+      codes_(chip_.spec().ringCount(), 0.0) {
     setWavelengthNm(wavelengthNm);
 }
 
@@ -61,9 +64,20 @@ void ChipStation::setWavelengthNm(double wavelengthNm) {
 }
 
 Spectrum ChipStation::measureSpectrum(double startNm, double stopNm, int points) {
+    if (points < 2 || !(stopNm > startNm)) throw InputError("spectrum: need stop > start and at least 2 points");
     const double shift = emittedWavelengthNm() - wavelengthNm_;  // the laser's drift moves the sweep with it
-    Spectrum s = chip_.spectrum(startNm + shift, stopNm + shift, points, codes_);
-    for (double& w : s.wavelengthNm) w -= shift;
+    const DetectorChain& d = chip_.spec().detector;
+    const double dropPerT = d.dropVoltsPerTransmission(), thruPerT = d.thruVoltsPerTransmission();
+    // An average of zero counts says "below half a count", not "no light": the ADC's floor.
+    const double floorV = 0.5 * d.adcFullScaleV / (std::ldexp(1.0, d.adcBits) - 1.0) / d.samplesPerRead;
+    Spectrum s;
+    for (int i = 0; i < points; ++i) {
+        const double nm = startNm + (stopNm - startNm) * i / (points - 1);
+        const Reading r = chip_.read(nm + shift, codes_, spectrumNoise_);
+        s.wavelengthNm.push_back(nm);
+        s.dropDb.push_back(powerToDb(std::max(r.drop, floorV) / dropPerT));
+        s.thruDb.push_back(powerToDb(std::max(r.thru, floorV) / thruPerT));
+    }
     return s;
 }
 

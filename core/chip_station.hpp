@@ -25,8 +25,10 @@ public:
 
     void setWavelengthNm(double wavelengthNm) override;
     double wavelengthNm() const override { return wavelengthNm_; }
-    // The laser swept over the output fibres (the paper's spectra): exact
-    // optical transmission, not the on-chip monitor.
+    // The laser swept and both photodiodes read at every point through the
+    // same detector chain as read() (tap, TIA, ADC, averaging, noise), turned
+    // back into dB of the input by the chain's calibration; with a noise stream
+    // of its own, so a spectrum leaves the reads' noise as it was.
     Spectrum measureSpectrum(double startNm, double stopNm, int points) override;
     void safeState() override;
     double voltageForCode(double code) const override { return chip_.voltageForCode(code); }
@@ -59,6 +61,7 @@ public:
 
 private:
     SimulatedChip chip_;
+    NoiseStream spectrumNoise_;
     double wavelengthNm_;
     std::vector<double> codes_;
     double readTimeS_ = 300e-6;
