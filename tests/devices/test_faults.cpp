@@ -204,7 +204,7 @@ TEST(Faults, AlignCommandExitsThreeWhenTheBoardIsUnplugged) {
     if (emulator == 0) {
         std::freopen("/dev/null", "w", stdout);
         ::execl(RINGALIGN_BINARY, RINGALIGN_BINARY, "emulate", "--board", board.c_str(), "--laser", laser.c_str(),
-                "--chip", "A", "--laser-tune-ms", "1", "--close-board-after", "120", static_cast<char*>(nullptr));
+                "--chip", "A", "--laser-tune-ms", "1", "--close-board-after", "250", static_cast<char*>(nullptr));
         ::_exit(127);
     }
     for (int i = 0; i < 200 && ::access(laser.c_str(), F_OK) != 0; ++i) std::this_thread::sleep_for(milliseconds(10));
