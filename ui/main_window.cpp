@@ -432,6 +432,11 @@ void MainWindow::buildMenus() {
         if (QFileInfo(path).suffix().isEmpty()) path += ".csv";
         exportSpectraCsv(path);
     });
+    file->addAction("&Apply codes from session…", this, [this] {
+        const QString path = QFileDialog::getOpenFileName(this, "Apply codes from session", QString(),
+                                                          "RingAlign sessions (*.json *.journal);;All files (*)");
+        if (!path.isEmpty()) applyCodesFromSession(path);
+    });
     recentMenu_ = file->addMenu("Open &recent");
     rebuildRecentMenu();
     file->addSeparator();

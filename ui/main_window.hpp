@@ -53,6 +53,11 @@ public:
     void startHold();
     void setHold(double seconds, const QString& drift);
     HoldCharts* holdCharts() const { return holdCharts_; }
+    // Puts a session's heater codes on the connected station (its limits
+    // enforced); false with the reason in the status when it cannot.
+    bool applyCodesFromSession(const QString& path);
+    // The heater voltages the window last showed after an apply or a hold.
+    const std::vector<double>& shownHeaterVoltages() const { return shownVoltagesV_; }
     bool openSession(const QString& path);        // errors go to status + log
     bool saveSession(const QString& path);
     bool exportSpectraCsv(const QString& path);
@@ -99,6 +104,7 @@ protected:
     // The worker's heater voltages (blocking; the worker is idle when asked).
     std::vector<double> heaterVoltagesNow();
     bool keepHeatersOnClose_ = false;
+    std::vector<double> shownVoltagesV_;
 
 private:
     QWidget* buildControls();

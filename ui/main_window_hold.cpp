@@ -11,6 +11,7 @@
 #include "drift.hpp"
 #include "error.hpp"
 #include "hold_charts.hpp"
+#include "hold_run.hpp"
 #include "main_window.hpp"
 #include "plots.hpp"
 
@@ -82,9 +83,44 @@ void MainWindow::startHold() {
     });
 }
 
+bool MainWindow::applyCodesFromSession(const QString& path) {
+    if (!station_.connected || running_ || busy_) {
+        showError("connect a station (and let any run end) before applying codes");
+        return false;
+    }
+    try {
+        const SessionSettings settings = sessionSettings(path.toStdString(), station_.ringCount);
+        std::vector<double> volts;
+        QString error;
+        QMetaObject::invokeMethod(
+            worker_,
+            [&] {
+                try {
+                    volts = worker_->applyCodes(settings.codes);
+                } catch (const std::exception& e) {
+                    error = e.what();
+                }
+            },
+            Qt::BlockingQueuedConnection);
+        if (!error.isEmpty()) throw InputError(error.toStdString());
+        shownVoltagesV_ = volts;
+        heaterPlot_->setVoltages(volts);
+        QStringList text;
+        for (double v : volts) text << QString::number(v, 'f', 3);
+        logLine(QString("Applied the codes of %1: heaters at %2 V (limits enforced)").arg(path, text.join(", ")));
+        return true;
+    } catch (const std::exception& e) {
+        showError(QString("cannot apply codes: %1").arg(e.what()));
+        return false;
+    }
+}
+
 void MainWindow::onHoldProgress(const HoldTrace& trace) {
     holdCharts_->append(trace);
-    if (!trace.samples.empty()) heaterPlot_->setVoltages(trace.samples.back().voltagesV);
+    if (!trace.samples.empty()) {
+        shownVoltagesV_ = trace.samples.back().voltagesV;
+        heaterPlot_->setVoltages(shownVoltagesV_);
+    }
     if (!trace.state.isEmpty()) {
         stageLabel_->setText(trace.state);
         if (running_) setState(QString("%1: %2").arg(trace.state, station_.description), "#2e8b57");

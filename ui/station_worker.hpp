@@ -47,6 +47,9 @@ public slots:
     void disconnectStation(bool keepHeaters = false);
     // The heater voltages now (call blocking while no run goes on).
     std::vector<double> heaterVoltages();
+    // Sets these codes (clamped to the station's limits) and drives them now;
+    // the voltages applied. Throws InputError for the wrong number of codes.
+    std::vector<double> applyCodes(const std::vector<double>& codes);
     // sessionPath: where runAlignment journals the run while it goes on (a crash
     // loses nothing) and writes the finished session.
     void align(double targetNm, const QString& method, const QString& sessionPath);

@@ -5,10 +5,19 @@
 
 #include "chip_station.hpp"
 #include "drift.hpp"
+#include "error.hpp"
 #include "hold_run.hpp"
 #include "station_worker.hpp"
 
 namespace ringalign::ui {
+
+std::vector<double> StationWorker::applyCodes(const std::vector<double>& codes) {
+    QMutexLocker lock(&stationMutex_);
+    if (!station_) throw InputError("not connected");
+    station_->setCodes(codes);
+    station_->applySettings();
+    return station_->voltagesV();
+}
 
 void StationWorker::hold(double targetNm, double seconds, const QString& drift, const QString& sessionPath) {
     HoldOutcome outcome;

@@ -5,6 +5,11 @@
 
 #include "gui_test_support.hpp"
 #include "hold_charts.hpp"
+#include "session.hpp"
+
+#include <QDir>
+#include <QFile>
+#include <cmath>
 
 using namespace ringalign;
 using namespace ringalign::ui;
@@ -28,6 +33,32 @@ private slots:
         QVERIFY(window.holdCharts()->relockCount() >= 1);
         QVERIFY(labelText(window, "resultLabel").startsWith("held"));
         QVERIFY(child<QPushButton>(window, "holdButton")->isEnabled());
+    }
+
+    void appliesASessionsCodesToTheStation() {
+        MainWindow window;
+        window.show();
+        QVERIFY(pickDie(window, "B"));
+        Session s;
+        s.createdUtc = utcTimestampNow();
+        s.station = "test";
+        s.method = "hold";
+        s.targetNm = 1550;
+        s.result = {{"codes", {10, 100, 200, 255, 0}}};
+        s.complete = true;
+        const QString path = QDir::temp().filePath("ringalign-gui-apply.json");
+        saveSession(s, path.toStdString());
+        QVERIFY(window.applyCodesFromSession(path));
+        const std::vector<double>& v = window.shownHeaterVoltages();
+        QCOMPARE(static_cast<int>(v.size()), 5);
+        QVERIFY(std::fabs(v[1] - 3.0 * 100 / 255) < 1e-9);
+        QVERIFY(std::fabs(v[3] - 3.0) < 1e-9);  // code 255: the DAC full scale, the demo die's limit
+        // a session for another filter is refused, with the reason in the status
+        s.result = {{"codes", {1, 2, 3}}};
+        saveSession(s, path.toStdString());
+        QVERIFY(!window.applyCodesFromSession(path));
+        QVERIFY(window.statusError().contains("3 heater codes"));
+        QFile::remove(path);
     }
 
     void abortStopsTheHoldWithinATenthOfASecond() {
