@@ -82,7 +82,7 @@ TEST(HoldDevices, HoldsThroughTheEmulatorWhileItDriftsAndJournalsEveryRead) {
     const Session s = loadSession(session);
     EXPECT_TRUE(s.complete);
     EXPECT_EQ(static_cast<long>(s.reads.size()), reads) << "every read journaled";
-    EXPECT_GT(reads, 2000);
+    EXPECT_GT(run.hold.lockReads, 300) << "the lock read on through the paced serial links";
     std::remove(session.c_str());
 }
 
