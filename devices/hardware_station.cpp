@@ -139,21 +139,23 @@ Spectrum HardwareStation::measureStepped(double startNm, double stopNm, int poin
     if (options_.maxSpectrumPoints >= 2) points = std::min(points, options_.maxSpectrumPoints);
     applyPending();
     const double home = wavelengthNm_;
-    const double dropPerT = options_.detector.dropVoltsPerTransmission();
-    const double thruPerT = options_.detector.thruVoltsPerTransmission();
     Spectrum s;
     for (int i = 0; i < points; ++i) {
         checkAbort();
         const double nm = startNm + (stopNm - startNm) * i / (points - 1);
         laser_->setWavelengthNm(nm);
         laser_->waitUntilSettled(options_.laserSettleTimeout);
-        const Reading r = board_->read();
-        s.wavelengthNm.push_back(nm);
-        s.dropDb.push_back(powerToDb(r.drop / dropPerT));
-        s.thruDb.push_back(powerToDb(r.thru / thruPerT));
+        appendPoint(s, nm, board_->read());
+        if (spectrumProgress_ && (i % 8 == 7 || i + 1 == points)) spectrumProgress_(s, points);
     }
     setWavelengthNm(home);
     return s;
+}
+
+void HardwareStation::appendPoint(Spectrum& s, double wavelengthNm, const Reading& r) const {
+    s.wavelengthNm.push_back(wavelengthNm);
+    s.dropDb.push_back(powerToDb(r.drop / options_.detector.dropVoltsPerTransmission()));
+    s.thruDb.push_back(powerToDb(r.thru / options_.detector.thruVoltsPerTransmission()));
 }
 
 void HardwareStation::safeState() {
@@ -203,22 +205,21 @@ Spectrum HardwareStation::measureSwept(double startNm, double stopNm, int points
         laser_->configureSweep(plan);
         configuredSweep_ = plan;
     }
-    const std::vector<Reading> readings = captureSweep(plan);
-    checkSweepLog(plan, static_cast<int>(readings.size()));
-    const double dropPerT = options_.detector.dropVoltsPerTransmission();
-    const double thruPerT = options_.detector.thruVoltsPerTransmission();
+    // Wavelengths computed from the settings: reading the whole log over the
+    // laser's link would take longer than the sweep (checked below).
     Spectrum s;
-    for (size_t k = 0; k < readings.size(); ++k) {
-        // computed from the settings: reading the whole log over the laser's link would take longer than the sweep
-        s.wavelengthNm.push_back(plan.startNm + plan.stepNm * static_cast<double>(k));
-        s.dropDb.push_back(powerToDb(readings[k].drop / dropPerT));
-        s.thruDb.push_back(powerToDb(readings[k].thru / thruPerT));
-    }
+    const std::vector<Reading> readings = captureSweep(plan, [&](const std::vector<Reading>& chunk) {
+        for (const Reading& r : chunk)
+            appendPoint(s, plan.startNm + plan.stepNm * static_cast<double>(s.size()), r);
+        if (spectrumProgress_) spectrumProgress_(s, plan.points());
+    });
+    checkSweepLog(plan, static_cast<int>(readings.size()));
     setWavelengthNm(home);
     return s;
 }
 
-std::vector<Reading> HardwareStation::captureSweep(const SweepPlan& plan) {
+std::vector<Reading> HardwareStation::captureSweep(const SweepPlan& plan,
+                                                   const std::function<void(const std::vector<Reading>&)>& chunkIn) {
     const int n = plan.points();
     const double sweepSeconds = (plan.stopNm - plan.startNm) / plan.speedNmPerS;
     // The board gives up by itself if the pulses stop: the sweep's time, twice, plus the laser's start.
@@ -231,8 +232,10 @@ std::vector<Reading> HardwareStation::captureSweep(const SweepPlan& plan) {
         auto lastNews = Clock::now();
         while (static_cast<int>(readings.size()) < n) {
             checkAbort();
-            const CaptureChunk chunk = board_->fetchCapture(static_cast<int>(readings.size()));
+            // 128 points a fetch (~45 ms at 115200 baud): an abort waits for at most one
+            const CaptureChunk chunk = board_->fetchCapture(static_cast<int>(readings.size()), 128);
             readings.insert(readings.end(), chunk.readings.begin(), chunk.readings.end());
+            if (!chunk.readings.empty()) chunkIn(chunk.readings);
             if (!chunk.readings.empty()) {
                 lastNews = Clock::now();
                 continue;

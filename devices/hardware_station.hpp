@@ -8,6 +8,7 @@
 // trip per reading); any other call, and the destructor, sends a pending
 // setting first (applyPending()).
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -84,6 +85,11 @@ public:
     // both photodiodes read at each point (at most options.maxSpectrumPoints).
     Spectrum measureSpectrum(double startNm, double stopNm, int points) override;
     SpectrumSweep spectrumSweep() const { return options_.sweep; }
+    // Called as a spectrum comes in (the points so far, of `totalPoints`), in
+    // the measuring thread: a swept one at every fetched chunk, a stepped one
+    // every few points. Empty: none.
+    using SpectrumProgress = std::function<void(const Spectrum& partial, int totalPoints)>;
+    void setSpectrumProgress(SpectrumProgress progress) { spectrumProgress_ = std::move(progress); }
     void setSpectrumSweep(SpectrumSweep sweep) { options_.sweep = sweep; }
     void safeState() override;
     double voltageForCode(double code) const override;
@@ -103,7 +109,9 @@ private:
     Spectrum measureStepped(double startNm, double stopNm, int points);
     Spectrum measureSwept(double startNm, double stopNm, int points);
     // The capture of one sweep (readings in ADC volts), or DeviceError if it was cut short.
-    std::vector<Reading> captureSweep(const SweepPlan& plan);
+    std::vector<Reading> captureSweep(const SweepPlan& plan, const std::function<void(const std::vector<Reading>&)>& chunk);
+    // A reading in dB of the input (the detector calibration), appended to `s`.
+    void appendPoint(Spectrum& s, double wavelengthNm, const Reading& r) const;
     void checkSweepLog(const SweepPlan& plan, int points);
 
     std::unique_ptr<BoardClient> board_;
@@ -116,7 +124,8 @@ private:
     std::vector<int> applied_;  // what the board holds (all channels)
     std::vector<int> pending_;  // set, not yet sent; empty: none
     double wavelengthNm_ = 0;
-    std::optional<SweepPlan> configuredSweep_;  // the laser holds it: the same plan again is not re-sent
+    std::optional<SweepPlan> configuredSweep_;
+    SpectrumProgress spectrumProgress_;  // the laser holds it: the same plan again is not re-sent
 };
 
 }  // namespace ringalign::devices

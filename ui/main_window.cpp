@@ -96,6 +96,14 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(worker_, &StationWorker::holdProgress, this, &MainWindow::onHoldProgress);
     connect(worker_, &StationWorker::holdFinished, this, &MainWindow::onHoldFinished);
     connect(worker_, &StationWorker::spectrumMeasured, this, &MainWindow::onSpectrum);
+    connect(worker_, &StationWorker::spectrumProgress, this, [this](const Spectrum& partial, int total) {
+        spectrumPlot_->setCurrentSpectrum(partial);  // the sweep drawn as it comes in, on its whole span
+        if (partial.size() >= 2 && static_cast<int>(partial.size()) < total)
+            spectrumPlot_->setAxisScale(QwtPlot::xBottom, partial.wavelengthNm.front(),
+                                        partial.wavelengthNm.front() + (partial.wavelengthNm[1] - partial.wavelengthNm[0]) * (total - 1));
+        stageLabel_->setText(QString("spectrum: %1 of %2 points").arg(partial.size()).arg(total));
+        spectrumPlot_->replot();
+    });
     connect(worker_, &StationWorker::failed, this, &MainWindow::onFailed);
     connect(worker_, &StationWorker::log, this, &MainWindow::logLine);
     connect(worker_, &StationWorker::traffic, this, &MainWindow::onTraffic);
@@ -345,7 +353,7 @@ QWidget* MainWindow::buildControls() {
     connect(abortButton_, &QPushButton::clicked, this, &MainWindow::abortAlignment);
     connect(measureButton_, &QPushButton::clicked, this, [this] {
         if (!station_.connected || running_ || busy_) return;
-        busy_ = true;
+        busy_ = measuring_ = true;
         updateControls();
         spectrumPlot_->setReferenceNm(targetSpin_->value());
         const double center = targetSpin_->value();
@@ -578,7 +586,7 @@ void MainWindow::startAlignment() {
 }
 
 void MainWindow::abortAlignment() {
-    if (!running_) return;
+    if (!running_ && !measuring_) return;
     worker_->requestAbort();
     logLine("Abort requested");
     stageLabel_->setText("aborting…");
@@ -688,7 +696,7 @@ void MainWindow::updateControls() {
     stationTabs_->setEnabled(idle);
     alignButton_->setEnabled(idle && station_.connected);
     measureButton_->setEnabled(idle && station_.connected);
-    abortButton_->setEnabled(running_);
+    abortButton_->setEnabled(running_ || measuring_);
     holdButton_->setEnabled(idle && station_.connected);
     targetSpin_->setEnabled(!running_);
     methodCombo_->setEnabled(!running_);
@@ -753,7 +761,7 @@ void MainWindow::onConnected(const StationInfo& info) {
 }
 
 void MainWindow::onDisconnected(const QString& reason) {
-    busy_ = false;
+    busy_ = measuring_ = false;
     running_ = false;
     station_ = StationInfo{};
     setState(reason.isEmpty() ? "Disconnected" : "Disconnected: " + reason, "#777777");
@@ -762,7 +770,7 @@ void MainWindow::onDisconnected(const QString& reason) {
 }
 
 void MainWindow::onFailed(const QString& what) {
-    busy_ = false;
+    busy_ = measuring_ = false;
     showError(what);
     setState(station_.connected ? QString("Connected: %1").arg(station_.description) : "Disconnected",
              station_.connected ? "#2e7d32" : "#777777");
@@ -771,7 +779,7 @@ void MainWindow::onFailed(const QString& what) {
 }
 
 void MainWindow::onSpectrum(const Spectrum& spectrum, const std::vector<double>& voltagesV) {
-    busy_ = false;
+    busy_ = measuring_ = false;
     spectrumPlot_->setInitialSpectrum(Spectrum{});
     spectrumPlot_->setCurrentSpectrum(spectrum);
     spectrumPlot_->setReferenceNm(targetSpin_->value());

@@ -187,6 +187,7 @@ private:
     double lastAbortLatencyMs_ = -1;
     int livePoints_ = kDisplayPoints;
     bool busy_ = false;                // a connect or sweep in flight
+    bool measuring_ = false;           // Measure spectrum in flight: Abort stops it
     double runTargetNm_ = 0;
     std::vector<double> codes_;
     std::vector<std::vector<double>> phaseHistory_;  // wrapped ring phases per read (simulators)

@@ -27,7 +27,8 @@ double displayFsrNm(const Station& station) {
 }
 // A laser sweep settles at every point: on hardware 10 pm steps, which still
 // resolve the 0.25 nm passband with ~25 points.
-int spectrumPoints(const Station& station) { return station.simulatedChip() ? kDisplayPoints : 401; }
+// Hardware: swept spectra of 1601 points (a stepped one is capped at 401 by the station).
+int spectrumPoints(const Station& station) { return station.simulatedChip() ? kDisplayPoints : 1601; }
 }  // namespace
 
 QString trafficLogLine(const devices::TrafficLine& line) {
@@ -187,11 +188,37 @@ void StationWorker::measureSpectrum(double centerNm) {
         emit failed("not connected");
         return;
     }
+    station_->clearAbort();
+    runClock_.start();
+    abortRequestedAt_.store(-1);
+    auto* hardware = dynamic_cast<devices::HardwareStation*>(station_.get());
+    QElapsedTimer drawn;
+    drawn.start();
+    if (hardware)  // drawn as it comes in, at the snapshot rate
+        hardware->setSpectrumProgress([this, &drawn](const Spectrum& partial, int total) {
+            if (drawn.elapsed() < snapshotIntervalMs_ && static_cast<int>(partial.size()) < total) return;
+            drawn.restart();
+            flushTraffic();
+            emit spectrumProgress(partial, total);
+        });
+    struct ProgressReset {
+        devices::HardwareStation* station;
+        ~ProgressReset() {
+            if (station) station->setSpectrumProgress(nullptr);
+        }
+    } reset{hardware};
     try {
         const double span = spectrumSpanNm(displayFsrNm(*station_));
         Spectrum spectrum = station_->measureSpectrum(centerNm - span / 2, centerNm + span / 2, spectrumPoints(*station_));
         flushTraffic();
         emit spectrumMeasured(spectrum, station_->voltagesV());
+    } catch (const AlignmentAborted&) {
+        station_->clearAbort();
+        const qint64 requested = abortRequestedAt_.load();
+        const double ms = requested >= 0 ? runClock_.nsecsElapsed() / 1e6 - requested / 1e6 : 0.0;
+        flushTraffic();
+        logLine(QString("Spectrum aborted: the sweep stopped %1 ms after the request").arg(ms, 0, 'f', 1));
+        emit failed("spectrum aborted");
     } catch (const std::exception& e) {
         flushTraffic();
         emit failed(QString("spectrum sweep failed: %1").arg(e.what()));

@@ -65,6 +65,8 @@ signals:
     void snapshot(const ringalign::ui::RunSnapshot& snapshot);
     void runFinished(const ringalign::ui::RunOutcome& outcome);
     void spectrumMeasured(const ringalign::Spectrum& spectrum, const std::vector<double>& voltagesV);
+    // A sweep as it comes in (at most ~30 a second): the points so far, of totalPoints.
+    void spectrumProgress(const ringalign::Spectrum& partial, int totalPoints);
     void holdProgress(const ringalign::ui::HoldTrace& trace);
     void holdFinished(const ringalign::ui::HoldOutcome& outcome);
     void failed(const QString& what);  // connect or measure errors (runs report through runFinished)
