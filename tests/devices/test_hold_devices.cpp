@@ -27,6 +27,7 @@ EmulatorOptions driftingDie(const std::string& drift) {
     o.laser.tuneTime = milliseconds(2);
     o.laser.ldOnTime = milliseconds(5);
     o.drift = parseDriftProfile(drift);
+    o.pacedLinks = false;  // the hold's logic over the serial path; what paced links give is the benches' to say
     return o;
 }
 
