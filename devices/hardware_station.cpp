@@ -238,6 +238,9 @@ std::vector<Reading> HardwareStation::captureSweep(const SweepPlan& plan,
             if (!chunk.readings.empty()) chunkIn(chunk.readings);
             if (!chunk.readings.empty()) {
                 lastNews = Clock::now();
+                // a short chunk: the board is ahead of the sweep; let points gather rather than ask at once
+                if (chunk.readings.size() < 128 && static_cast<int>(readings.size()) < n)
+                    std::this_thread::sleep_for(std::chrono::milliseconds(10));
                 continue;
             }
             if (chunk.state != "armed") break;  // the board's own timeout, or disarmed: cut short

@@ -20,7 +20,7 @@ private slots:
     void unpluggedBoardShowsInTheStatus() {
         EmulatorOptions options = emulatedStation();
         // Past connecting and the swept spectrum before the run (a few dozen requests), into the alignment.
-        options.faults.closeBoardAfter = 100;
+        options.faults.closeBoardAfter = 200;
         Emulator emulator(options);
         emulator.start();
 
