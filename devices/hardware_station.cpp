@@ -199,8 +199,10 @@ Spectrum HardwareStation::measureSwept(double startNm, double stopNm, int points
                          " pm is too fine for the board's trigger rate at the laser's slowest sweep speed");
     applyPending();
     const double home = wavelengthNm_;
-    if (!configuredSweep_ || configuredSweep_->startNm != plan.startNm || configuredSweep_->stopNm != plan.stopNm ||
-        configuredSweep_->stepNm != plan.stepNm || configuredSweep_->speedNmPerS != plan.speedNmPerS) {
+    const bool newPlan = !configuredSweep_ || configuredSweep_->startNm != plan.startNm ||
+                         configuredSweep_->stopNm != plan.stopNm || configuredSweep_->stepNm != plan.stepNm ||
+                         configuredSweep_->speedNmPerS != plan.speedNmPerS;
+    if (newPlan) {
         configuredSweep_.reset();
         laser_->configureSweep(plan);
         configuredSweep_ = plan;
@@ -213,7 +215,7 @@ Spectrum HardwareStation::measureSwept(double startNm, double stopNm, int points
             appendPoint(s, plan.startNm + plan.stepNm * static_cast<double>(s.size()), r);
         if (spectrumProgress_) spectrumProgress_(s, plan.points());
     });
-    checkSweepLog(plan, static_cast<int>(readings.size()));
+    checkSweepLog(plan, static_cast<int>(readings.size()), newPlan);
     setWavelengthNm(home);
     return s;
 }
@@ -276,13 +278,14 @@ std::vector<Reading> HardwareStation::captureSweep(const SweepPlan& plan,
     return readings;
 }
 
-void HardwareStation::checkSweepLog(const SweepPlan& plan, int points) {
+void HardwareStation::checkSweepLog(const SweepPlan& plan, int points, bool checkWavelengths) {
     const int logged = laser_->loggedPoints();
     if (logged != points)
         throw DeviceError(laser_->modelName() + " logged " + std::to_string(logged) + " wavelengths, the board took " +
                           std::to_string(points) + " trigger pulses; " + kTriggerCable);
     const std::vector<int> pulses{0, points / 2, points - 1};
-    if (laser_->logReadSeconds(pulses, logged) > options_.maxLogCheckSeconds) return;  // the count is the check
+    // the wavelengths on a plan's first sweep (the same settings give the same steps), where cheap; else the count
+    if (!checkWavelengths || laser_->logReadSeconds(pulses, logged) > options_.maxLogCheckSeconds) return;
     const std::vector<double> nm = laser_->loggedWavelengthsNm(pulses);
     for (size_t i = 0; i < pulses.size(); ++i) {
         const double expected = plan.startNm + plan.stepNm * pulses[i];

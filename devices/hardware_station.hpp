@@ -112,7 +112,7 @@ private:
     std::vector<Reading> captureSweep(const SweepPlan& plan, const std::function<void(const std::vector<Reading>&)>& chunk);
     // A reading in dB of the input (the detector calibration), appended to `s`.
     void appendPoint(Spectrum& s, double wavelengthNm, const Reading& r) const;
-    void checkSweepLog(const SweepPlan& plan, int points);
+    void checkSweepLog(const SweepPlan& plan, int points, bool checkWavelengths);
 
     std::unique_ptr<BoardClient> board_;
     std::unique_ptr<TunableLaser> laser_;
