@@ -2,7 +2,7 @@ file(GLOB RINGALIGN_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.
 add_executable(ringalign ${RINGALIGN_APP_SOURCES})
 target_compile_definitions(ringalign PRIVATE RINGALIGN_VERSION="${PROJECT_VERSION}")
 set_target_properties(ringalign PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(ringalign PRIVATE ringalign_devices ringalign_core CLI11::CLI11)
+target_link_libraries(ringalign PRIVATE ringalign_devices ringalign_export ringalign_core CLI11::CLI11)
 # CLI11 is header-only and heavy: parse it once, not in every command's file
 target_precompile_headers(ringalign PRIVATE <CLI/CLI.hpp>)
 if(RINGALIGN_GUI)

@@ -21,6 +21,7 @@ struct AlignOptions : StationOptions {
     double targetNm = 0;
     std::string method = "fast";
     std::string sessionPath;
+    SessionLabels labels;
     bool json = false;
     bool noModel = false;
     std::string spectra = "both";
@@ -79,6 +80,7 @@ Command addAlignCommand(CLI::App& root) {
     c->add_option("--session", o->sessionPath,
                   "Session file to write (journaled to FILE.journal while the run goes on)")
         ->type_name("FILE");
+    addSessionLabelOptions(*c, o->labels);
     c->add_flag("--json", o->json, "Print the result as one JSON object");
     c->add_option("--spectra", o->spectra,
                   "Spectra of target +- 3 nm measured around the run: before and after it, after only, or none "
@@ -119,6 +121,7 @@ Command addAlignCommand(CLI::App& root) {
                     if (o->spectrumPointsOption->count()) o->maxSpectrumPoints = o->spectrumPoints;  // stepped too
                     options.spectrumBefore = o->spectra == "both";
                     options.spectrumAfter = o->spectra != "none";
+                    options.labels = o->labels;
                     std::unique_ptr<Station> station = makeStation(*o, o->targetNm);
                     const AlignmentRun run = runAlignment(*station, options);
                     if (o->json)

@@ -13,6 +13,7 @@
 #include "chip.hpp"
 #include "drift.hpp"
 #include "station.hpp"
+#include "session.hpp"  // SessionLabels
 
 namespace ringalign::cli {
 
@@ -58,6 +59,7 @@ Command addEmulateCommand(CLI::App& root);   // cli_emulate.cpp
 Command addPortsCommand(CLI::App& root);     // cli_ports.cpp
 Command addHoldCommand(CLI::App& root);      // cli_hold.cpp
 Command addApplyCommand(CLI::App& root);     // cli_apply.cpp
+Command addExportCommand(CLI::App& root);    // cli_export.cpp
 
 // Runs a command's body and turns its errors into the exit codes, printing
 // "ringalign <command>: <reason>": bad arguments or input file 2, a device or
@@ -116,6 +118,9 @@ struct StationOptions {
 };
 // UsageError when neither station (or half of the hardware one) is given.
 std::unique_ptr<Station> makeStation(const StationOptions& options, double targetNm);
+// --sample-id, --operator, --notes: what a run's session records about it
+// (align, and any command that writes a session).
+void addSessionLabelOptions(CLI::App& command, SessionLabels& labels);
 
 // The roff man page of the whole command line.
 std::string manPage(const CLI::App& root, const std::string& version);

@@ -117,4 +117,13 @@ ChipSpec ChipSourceOptions::make() const {
     return demoDie(die);
 }
 
+void addSessionLabelOptions(CLI::App& command, SessionLabels& labels) {
+    const std::string g = "Session record";
+    command.add_option("--sample-id", labels.sampleId, "The sample measured, as the lab names it (\"wafer 7, die B3\")")
+        ->type_name("TEXT")
+        ->group(g);
+    command.add_option("--operator", labels.operatorName, "Who runs the measurement")->type_name("TEXT")->group(g);
+    command.add_option("--notes", labels.notes, "Free-text notes kept with the session")->type_name("TEXT")->group(g);
+}
+
 }  // namespace ringalign::cli

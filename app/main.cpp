@@ -23,6 +23,7 @@ const char* const kForms =
     "  ringalign align --target NM --sim [--chip A|B|C|D | --seed N [--design D] | --chip-file FILE]\n"
     "                  [--method fast|paper] [--session FILE] [--noise-seed N] [--voltage-limit V]\n"
     "                  [--drift PROFILE] [--read-time-us T] [--json]\n"
+    "                  [--sample-id TEXT] [--operator TEXT] [--notes TEXT]\n"
     "  ringalign align --target NM --board PORT --laser PORT --laser-model M\n"
     "                  [--method fast|paper] [--design D] [--session FILE] [--voltage-limit V] [--watchdog-ms MS]\n"
     "                  [--json]\n"
@@ -37,6 +38,7 @@ const char* const kForms =
     "                  [--session FILE] [--json]\n"
     "  ringalign apply --board PORT --session FILE [--voltage-limit V] [--json]\n"
     "  ringalign ports [--json]\n"
+    "  ringalign export SESSION [--hdf5 FILE] [--csv FILE]\n"
     "'ringalign COMMAND --help' lists a command's options with their units and defaults.\n";
 
 struct GuiCommandLine {
@@ -120,7 +122,7 @@ int main(int argc, char** argv) {
     addWindowOptions(root, gui);
     std::map<const CLI::App*, CommandBody> bodies;
     for (auto add : {addSpectrumCommand, addDesignCommand, addAlignCommand, addStudyCommand, addTablesCommand,
-                     addEmulateCommand, addPortsCommand, addHoldCommand, addApplyCommand}) {
+                     addEmulateCommand, addPortsCommand, addHoldCommand, addApplyCommand, addExportCommand}) {
         const Command command = add(root);
         bodies[command.parser] = command.run;
     }

@@ -14,5 +14,6 @@ file(GLOB RINGALIGN_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 add_library(ringalign_core STATIC ${RINGALIGN_CORE_SOURCES} ${builtin_designs_cpp})
 target_include_directories(ringalign_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(ringalign_core PUBLIC Eigen3::Eigen ${NLOPT_LIBRARIES} nlohmann_json::nlohmann_json Threads::Threads)
+set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS RINGALIGN_CORE_VERSION="${PROJECT_VERSION}")
 # the drop-power inner loop of every study: let the compiler vectorise the per-ring sincos
 set_source_files_properties(filter_response.cpp PROPERTIES COMPILE_OPTIONS "-O3")

@@ -7,6 +7,7 @@
 #include "chip.hpp"
 #include "error.hpp"
 #include "session.hpp"
+#include "version.hpp"
 
 namespace ringalign {
 
@@ -98,7 +99,15 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
 
     Session header;
     header.createdUtc = utcTimestampNow();
+    header.labels = o.labels;
+    header.softwareVersion = softwareVersion();
     header.station = run.station;
+    const StationIdentity identity = station.identity();
+    header.boardFirmware = identity.boardFirmware;
+    header.laserIdn = identity.laserIdn;
+    header.dropUnit = header.thruUnit = station.readingUnit();
+    header.profile = o.profile;
+    if (const DetectorChain* chain = station.detectorChain()) header.calibration = detectorToJson(*chain);
     header.method = run.method;
     header.targetNm = o.targetNm;
     header.chip = run.chip;

@@ -14,6 +14,7 @@
 #include "alignment.hpp"
 #include "error.hpp"
 #include "metrics.hpp"
+#include "session.hpp"  // SessionLabels
 #include "station.hpp"
 
 namespace ringalign {
@@ -42,6 +43,8 @@ struct AlignmentRunOptions {
     double targetNm = 1550.0;
     AlignmentOptions alignment;
     std::string sessionPath;            // empty: no session file
+    SessionLabels labels;               // recorded in the session: sample, operator, notes
+    nlohmann::json profile;             // the station profile in use (object), recorded; null: none
     // Spectra before and after: target +- halfWidth (2.5 FSR of the paper's rings shows a neighbour passband).
     double spectrumHalfWidthNm = 3.0;
     int spectrumPoints = 3001;

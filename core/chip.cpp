@@ -97,6 +97,35 @@ std::vector<double> defaultThermoOpticNmPerK(const ChipSpec& chip) {
 
 // ---------------------------------------------------------------- JSON
 
+json detectorToJson(const DetectorChain& k) {
+    return {{"tap_fraction", k.tapFraction},
+            {"laser_power_mw", k.laserPowerMw},
+            {"coupler_loss_db", k.couplerLossDb},
+            {"responsivity_a_per_w", k.responsivityAPerW},
+            {"drop_transimpedance_ohm", k.transimpedanceOhm},
+            {"thru_transimpedance_ohm", k.thruTransimpedanceOhm},
+            {"adc_bits", k.adcBits},
+            {"adc_full_scale_v", k.adcFullScaleV},
+            {"samples_per_read", k.samplesPerRead},
+            {"noise_fraction", k.noiseFraction}};
+}
+
+DetectorChain detectorFromJson(const json& d, const DetectorChain& base, const std::string& o) {
+    if (!d.is_object()) throw InputError(o + " must be an object");
+    DetectorChain k = base;
+    k.tapFraction = numberOr(d, "tap_fraction", k.tapFraction, o);
+    k.laserPowerMw = numberOr(d, "laser_power_mw", k.laserPowerMw, o);
+    k.couplerLossDb = numberOr(d, "coupler_loss_db", k.couplerLossDb, o);
+    k.responsivityAPerW = numberOr(d, "responsivity_a_per_w", k.responsivityAPerW, o);
+    k.transimpedanceOhm = numberOr(d, "drop_transimpedance_ohm", k.transimpedanceOhm, o);
+    k.thruTransimpedanceOhm = numberOr(d, "thru_transimpedance_ohm", k.thruTransimpedanceOhm, o);
+    if (d.contains("adc_bits")) k.adcBits = integer(d, "adc_bits", o);
+    k.adcFullScaleV = numberOr(d, "adc_full_scale_v", k.adcFullScaleV, o);
+    if (d.contains("samples_per_read")) k.samplesPerRead = integer(d, "samples_per_read", o);
+    k.noiseFraction = numberOr(d, "noise_fraction", k.noiseFraction, o);
+    return k;
+}
+
 ChipSpec chipFromJson(const std::string& jsonText, const std::string& origin) {
     const json doc = parse(jsonText, origin);
     if (!doc.is_object()) throw InputError(origin + ": expected a JSON object");
@@ -124,22 +153,7 @@ ChipSpec chipFromJson(const std::string& jsonText, const std::string& origin) {
     c.dacBits = integer(doc, "dac_bits", origin);
     c.vMax = number(doc, "v_max", origin);
     c.voltageLimitV = numberOr(doc, "voltage_limit_v", c.vMax, origin);
-    if (doc.contains("detector")) {
-        const json& d = doc["detector"];
-        const std::string o = origin + ": field 'detector'";
-        if (!d.is_object()) throw InputError(o + " must be an object");
-        DetectorChain& k = c.detector;
-        k.tapFraction = numberOr(d, "tap_fraction", k.tapFraction, o);
-        k.laserPowerMw = numberOr(d, "laser_power_mw", k.laserPowerMw, o);
-        k.couplerLossDb = numberOr(d, "coupler_loss_db", k.couplerLossDb, o);
-        k.responsivityAPerW = numberOr(d, "responsivity_a_per_w", k.responsivityAPerW, o);
-        k.transimpedanceOhm = numberOr(d, "drop_transimpedance_ohm", k.transimpedanceOhm, o);
-        k.thruTransimpedanceOhm = numberOr(d, "thru_transimpedance_ohm", k.thruTransimpedanceOhm, o);
-        if (d.contains("adc_bits")) k.adcBits = integer(d, "adc_bits", o);
-        k.adcFullScaleV = numberOr(d, "adc_full_scale_v", k.adcFullScaleV, o);
-        if (d.contains("samples_per_read")) k.samplesPerRead = integer(d, "samples_per_read", o);
-        k.noiseFraction = numberOr(d, "noise_fraction", k.noiseFraction, o);
-    }
+    if (doc.contains("detector")) c.detector = detectorFromJson(doc["detector"], c.detector, origin + ": field 'detector'");
     if (doc.contains("thermo_optic_nm_per_k")) c.thermoOpticNmPerK = numbers(doc, "thermo_optic_nm_per_k", origin);
     try {
         c.validate();
@@ -165,17 +179,7 @@ std::string chipToJson(const ChipSpec& c, int indent) {
     doc["v_max"] = c.vMax;
     doc["voltage_limit_v"] = c.voltageLimitV;
     doc["thermo_optic_nm_per_k"] = c.thermoOpticNmPerK.empty() ? defaultThermoOpticNmPerK(c) : c.thermoOpticNmPerK;
-    const DetectorChain& k = c.detector;
-    doc["detector"] = {{"tap_fraction", k.tapFraction},
-                       {"laser_power_mw", k.laserPowerMw},
-                       {"coupler_loss_db", k.couplerLossDb},
-                       {"responsivity_a_per_w", k.responsivityAPerW},
-                       {"drop_transimpedance_ohm", k.transimpedanceOhm},
-                       {"thru_transimpedance_ohm", k.thruTransimpedanceOhm},
-                       {"adc_bits", k.adcBits},
-                       {"adc_full_scale_v", k.adcFullScaleV},
-                       {"samples_per_read", k.samplesPerRead},
-                       {"noise_fraction", k.noiseFraction}};
+    doc["detector"] = detectorToJson(c.detector);
     return doc.dump(indent);
 }
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "filter_response.hpp"
 #include "objective.hpp"
 #include "spectrum.hpp"
@@ -60,6 +62,10 @@ constexpr double kThermoOpticNmPerK = 0.08;
 constexpr double kThermoOpticSpread = 0.04;  // uniform, +-4 %
 // The coefficients a chip without its own gets: drawn from a hash of its name and ring count.
 std::vector<double> defaultThermoOpticNmPerK(const ChipSpec& chip);
+// The chain as a chip file's "detector" object (a session's calibration too),
+// and back: keys missing from `object` keep `base`'s values; InputError names the field.
+nlohmann::json detectorToJson(const DetectorChain& detector);
+DetectorChain detectorFromJson(const nlohmann::json& object, const DetectorChain& base, const std::string& origin);
 
 ChipSpec chipFromJson(const std::string& jsonText, const std::string& origin = "chip");
 std::string chipToJson(const ChipSpec& chip, int indent = 2);

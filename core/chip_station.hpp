@@ -35,6 +35,8 @@ public:
     double voltageLimitV() const override { return chip_.spec().voltageLimitV; }
     void setVoltageLimitV(double limitV);
     std::string description() const override;
+    std::string readingUnit() const override { return "V"; }  // the simulated ADC's volts
+    const DetectorChain* detectorChain() const override { return &chip_.spec().detector; }
     const SimulatedChip* simulatedChip() const override { return &chip_; }
 
     // Simulated time: every read takes readTimeS (default 300 us, the

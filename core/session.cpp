@@ -61,6 +61,17 @@ std::string stringField(const json& object, const char* key, const std::string& 
     return v.get<std::string>();
 }
 
+std::string optionalStringField(const json& object, const char* key, const char* fallback, const std::string& origin) {
+    if (!object.contains(key)) return fallback;
+    return stringField(object, key, origin);
+}
+
+json optionalObjectField(const json& object, const char* key, const std::string& origin) {
+    const json v = object.value(key, json());
+    if (!v.is_null() && !v.is_object()) throw InputError(origin + ": field '" + key + "' must be an object or null");
+    return v;
+}
+
 json numbersOrNull(const std::vector<double>& values) {
     json a = json::array();
     for (double v : values) a.push_back(numberOrNull(v));
@@ -138,9 +149,19 @@ std::vector<std::pair<const char*, json>> headerFields(const Session& s, const c
         {"format", format},
         {"schema_version", s.schemaVersion},
         {"created_utc", s.createdUtc},
+        {"sample_id", s.labels.sampleId},
+        {"operator", s.labels.operatorName},
+        {"notes", s.labels.notes},
+        {"software_version", s.softwareVersion},
         {"station", s.station},
+        {"board_firmware", s.boardFirmware},
+        {"laser_idn", s.laserIdn},
         {"method", s.method},
         {"target_nm", numberOrNull(s.targetNm)},
+        {"drop_unit", s.dropUnit},
+        {"thru_unit", s.thruUnit},
+        {"profile", s.profile},
+        {"calibration", s.calibration},
         {"parameters", s.parameters},
         {"result", s.result},
         {"metrics_before", metricsJson(s.metricsBefore)},
@@ -183,6 +204,17 @@ Session headerFromJson(const json& doc, const std::string& origin) {
     s.station = stringField(doc, "station", origin);
     s.method = stringField(doc, "method", origin);
     s.targetNm = numberOrNullField(doc, "target_nm", origin);
+    // Added in 0.1.0 after the first sessions were written: optional, so older files open.
+    s.labels.sampleId = optionalStringField(doc, "sample_id", "", origin);
+    s.labels.operatorName = optionalStringField(doc, "operator", "", origin);
+    s.labels.notes = optionalStringField(doc, "notes", "", origin);
+    s.softwareVersion = optionalStringField(doc, "software_version", "", origin);
+    s.boardFirmware = optionalStringField(doc, "board_firmware", "", origin);
+    s.laserIdn = optionalStringField(doc, "laser_idn", "", origin);
+    s.dropUnit = optionalStringField(doc, "drop_unit", kDefaultReadingUnit, origin);
+    s.thruUnit = optionalStringField(doc, "thru_unit", kDefaultReadingUnit, origin);
+    s.profile = optionalObjectField(doc, "profile", origin);
+    s.calibration = optionalObjectField(doc, "calibration", origin);
     s.parameters = doc.value("parameters", json());
     s.result = doc.value("result", json());
     s.chip = doc.value("chip", json());
@@ -470,6 +502,54 @@ void SessionJournal::finish(const Session& complete) {
     fd_ = -1;
     ::unlink(journalPath_.c_str());
     finished_ = true;
+}
+
+std::vector<std::pair<std::string, json>> sessionMetadata(const Session& s) {
+    return {
+        {"sample_id", s.labels.sampleId},
+        {"operator", s.labels.operatorName},
+        {"notes", s.labels.notes},
+        {"software_version", s.softwareVersion},
+        {"created_utc", s.createdUtc},
+        {"station", s.station},
+        {"board_firmware", s.boardFirmware},
+        {"laser_idn", s.laserIdn},
+        {"method", s.method},
+        {"target_nm", numberOrNull(s.targetNm)},
+        {"drop_unit", s.dropUnit},
+        {"thru_unit", s.thruUnit},
+        {"profile", s.profile},
+        {"calibration", s.calibration},
+        {"complete", s.complete},
+    };
+}
+
+std::vector<std::string> sessionCsvComments(const Session& s) {
+    std::vector<std::string> lines;
+    for (const auto& [key, value] : sessionMetadata(s)) lines.push_back(key + ": " + value.dump());
+    return lines;
+}
+
+std::string initialSpectrumCsvPath(const std::string& path) {
+    const size_t slash = path.find_last_of('/');
+    const size_t dot = path.find_last_of('.');
+    const bool hasSuffix = dot != std::string::npos && (slash == std::string::npos || dot > slash + 1);
+    return (hasSuffix ? path.substr(0, dot) : path) + "-initial.csv";
+}
+
+std::vector<std::string> exportSessionSpectraCsv(const Session& s, const std::string& path) {
+    const std::vector<std::string> comments = sessionCsvComments(s);
+    if (s.spectrumBefore.empty() && s.spectrumAfter.empty())
+        throw InputError(path + ": the session holds no spectrum to export");
+    if (s.spectrumAfter.empty()) {
+        writeSpectrumCsv(s.spectrumBefore, path, comments);
+        return {path};
+    }
+    writeSpectrumCsv(s.spectrumAfter, path, comments);
+    if (s.spectrumBefore.empty()) return {path};
+    const std::string initial = initialSpectrumCsvPath(path);
+    writeSpectrumCsv(s.spectrumBefore, initial, comments);
+    return {path, initial};
 }
 
 std::string utcTimestampNow() {

@@ -7,6 +7,7 @@
 // Format: README.md, "Session files".
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -28,10 +29,30 @@ struct SessionRead {
     double timeS = 0;             // seconds since the run started
 };
 
+// What the engineer says about a run: which die, who, anything else.
+struct SessionLabels {
+    std::string sampleId;         // "wafer 7, die B3", as the lab names its samples
+    std::string operatorName;     // who ran it
+    std::string notes;            // free text, may hold newlines
+};
+
+// The unit of readings from a session file that does not name one: every
+// station before units were recorded read volts at the ADC.
+constexpr const char* kDefaultReadingUnit = "V";
+
 struct Session {
     int schemaVersion = kSessionSchemaVersion;
     std::string createdUtc;       // ISO 8601, e.g. 2026-12-13T07:10:26Z (utcTimestampNow())
+    SessionLabels labels;         // sample_id, operator, notes ("" when not given)
+    std::string softwareVersion;  // the RingAlign that measured it ("0.1.0"); "" in older files
     std::string station;          // "simulator: die C", "board /dev/ttyACM0 + TSL-570 /dev/ttyUSB0", ...
+    // The instruments' own identity: board name and firmware version, the
+    // laser's *IDN? reply. Empty on a simulator and in older files.
+    std::string boardFirmware, laserIdn;
+    // The unit of every read's drop and thru numbers ("V": volts at the ADC).
+    std::string dropUnit = kDefaultReadingUnit, thruUnit = kDefaultReadingUnit;
+    nlohmann::json profile;       // the station profile the run used (object), null if none
+    nlohmann::json calibration;   // how readings map to transmission (the detector chain), null if unknown
     std::string method;           // "paper", "fast", ...
     double targetNm = std::numeric_limits<double>::quiet_NaN();
     nlohmann::json chip;          // simulators: chipToJson's object; null otherwise
@@ -106,6 +127,24 @@ Session loadJournal(const std::string& path);
 
 // metricsJson's object back to PassbandMetrics (null -> NaN, a missing key -> NaN).
 PassbandMetrics metricsFromJson(const nlohmann::json& object, const std::string& origin);
+
+// What a session says about its measurement, by the file's key names, in
+// order: sample_id, operator, notes, software_version, created_utc, station,
+// board_firmware, laser_idn, method, target_nm (a number, null if unknown),
+// drop_unit, thru_unit, profile and calibration (objects or null), complete.
+// The `#` lines of a CSV export and the root attributes of an HDF5 export.
+std::vector<std::pair<std::string, nlohmann::json>> sessionMetadata(const Session& session);
+
+// sessionMetadata as the "#" lines of a CSV export, "key: value" with the
+// value as JSON ("sample_id: \"B3\"", "target_nm: 1550.6"), so no line breaks.
+std::vector<std::string> sessionCsvComments(const Session& session);
+// Where the spectrum before a run goes beside a CSV export at `path`: NAME-initial.csv.
+std::string initialSpectrumCsvPath(const std::string& path);
+// The session's spectra as CSV with sessionCsvComments: the spectrum after
+// the run (the one before, if the run ended first) to `path`, and the one
+// before to initialSpectrumCsvPath(path) when both were measured. Returns the
+// paths written; InputError if there is no spectrum or a file cannot be written.
+std::vector<std::string> exportSessionSpectraCsv(const Session& session, const std::string& path);
 
 // The current UTC time as ISO 8601 with seconds, e.g. 2026-12-13T07:10:26Z.
 std::string utcTimestampNow();

@@ -48,11 +48,17 @@ Spectrum computeSpectrum(const FilterResponse& response, double startNm, double 
     return out;
 }
 
-void writeSpectrumCsv(const Spectrum& spectrum, const std::string& path) {
+void writeSpectrumCsv(const Spectrum& spectrum, const std::string& path,
+                      const std::vector<std::string>& commentLines) {
     const std::string tmp = path + ".tmp";
     {
         std::ofstream out(tmp);
         if (!out) throw InputError(path + ": cannot write");
+        for (const std::string& comment : commentLines) {
+            out << "# ";
+            for (char c : comment) out << (c == '\n' ? std::string("\\n") : std::string(1, c));
+            out << '\n';
+        }
         out << "wavelength_nm,drop_db,thru_db\n";
         char line[96];
         for (size_t i = 0; i < spectrum.size(); ++i) {
@@ -70,10 +76,15 @@ Spectrum readSpectrumCsv(const std::string& path) {
     std::ifstream in(path);
     if (!in) throw InputError(path + ": cannot open file");
     std::string line;
-    if (!std::getline(in, line) || line.rfind("wavelength_nm,drop_db,thru_db", 0) != 0)
-        throw InputError(path + ": line 1: expected header wavelength_nm,drop_db,thru_db");
-    Spectrum s;
     int lineNo = 1;
+    bool haveLine = static_cast<bool>(std::getline(in, line));
+    while (haveLine && line.rfind('#', 0) == 0) {  // what was measured, before the header
+        haveLine = static_cast<bool>(std::getline(in, line));
+        ++lineNo;
+    }
+    if (!haveLine || line.rfind("wavelength_nm,drop_db,thru_db", 0) != 0)
+        throw InputError(path + ": line " + std::to_string(lineNo) + ": expected header wavelength_nm,drop_db,thru_db");
+    Spectrum s;
     while (std::getline(in, line)) {
         ++lineNo;
         if (line.empty()) continue;

@@ -1,4 +1,5 @@
 #pragma once
+#include <string>
 #include <vector>
 
 #include "filter_response.hpp"
@@ -23,8 +24,12 @@ Spectrum computeSpectrum(const FilterResponse& response, double startNm, double 
                          const std::vector<double>& extraPhaseRad = {});
 
 // Writes wavelength_nm,drop_db,thru_db with a header line; throws InputError.
-void writeSpectrumCsv(const Spectrum& spectrum, const std::string& path);
-// Reads what writeSpectrumCsv writes; throws InputError naming the line.
+// Each of commentLines goes first as its own line, after "# " (what was
+// measured: sessionCsvComments); a newline in one is written as "\n".
+void writeSpectrumCsv(const Spectrum& spectrum, const std::string& path,
+                      const std::vector<std::string>& commentLines = {});
+// Reads what writeSpectrumCsv writes (skipping the "#" lines before the
+// header); throws InputError naming the line.
 Spectrum readSpectrumCsv(const std::string& path);
 
 }  // namespace ringalign

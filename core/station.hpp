@@ -12,6 +12,13 @@
 namespace ringalign {
 
 class SimulatedChip;
+struct DetectorChain;
+
+// Who the instruments are, as they say themselves (for the session record).
+struct StationIdentity {
+    std::string boardFirmware;  // board name and firmware version; "" on a simulator
+    std::string laserIdn;       // the laser's *IDN? reply; "" on a simulator
+};
 
 class Station : public Objective {
 public:
@@ -37,6 +44,12 @@ public:
 
     // One line for logs, sessions and the window title ("simulated chip C", "board /dev/ttyACM0 + TSL-570 ...").
     virtual std::string description() const = 0;
+
+    virtual StationIdentity identity() const { return {}; }
+    // The unit of Reading::drop and Reading::thru, for the session record ("V").
+    virtual std::string readingUnit() const = 0;
+    // The detector chain that turns readings into transmission (spectra in dB); null if none.
+    virtual const DetectorChain* detectorChain() const { return nullptr; }
 
     // Simulators expose their chip (JSON export, true phase error); hardware returns null.
     virtual const SimulatedChip* simulatedChip() const { return nullptr; }

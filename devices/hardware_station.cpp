@@ -171,6 +171,11 @@ std::string HardwareStation::description() const {
            laser_->modelName() + " (" + laser_->identity() + ")";
 }
 
+StationIdentity HardwareStation::identity() const {
+    const BoardInfo& info = board_->info();
+    return {info.name + " " + info.firmwareVersion, laser_->identity()};
+}
+
 }  // namespace ringalign::devices
 
 namespace ringalign::devices {

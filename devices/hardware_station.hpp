@@ -95,6 +95,9 @@ public:
     double voltageForCode(double code) const override;
     double voltageLimitV() const override { return voltageForCode(limitCode_); }
     std::string description() const override;
+    StationIdentity identity() const override;
+    std::string readingUnit() const override { return "V"; }  // the board's ADC counts, scaled to volts
+    const DetectorChain* detectorChain() const override { return &options_.detector; }
 
     // Sends a setting not yet sent (the next read() would carry it).
     void applyPending();

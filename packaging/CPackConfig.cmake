@@ -1,6 +1,6 @@
 # CPack: a Debian package of the desktop application (`cpack -G DEB` in the build directory).
 # Runtime Depends come from the binary's shared libraries (dpkg-shlibdeps): Qt 5, Qwt,
-# NLopt, libserialport and the C++ runtime, with the versions this build was linked against.
+# NLopt, libserialport, HDF5 and the C++ runtime, with the versions this build was linked against.
 set(CPACK_PACKAGE_NAME "ringalign")
 set(CPACK_PACKAGE_VENDOR "RingAlign")
 set(CPACK_PACKAGE_CONTACT "RingAlign maintainers <ringalign@users.noreply.github.com>")
@@ -22,4 +22,6 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # The SVG image plugin draws the icon; it is loaded at run time, not linked.
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "libqt5svg5")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "hicolor-icon-theme")
+# What reads `ringalign export --hdf5` files back: h5py, and h5dump / h5ls.
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "python3-h5py, hdf5-tools")
 include(CPack)

@@ -6,6 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   qtbase5-dev libqt5svg5-dev libqwt-qt5-dev libqt5opengl5-dev
   libeigen3-dev libnlopt-cxx-dev nlohmann-json3-dev libserialport-dev libcli11-dev
+  libhdf5-dev python3-h5py
   libgtest-dev clang libclang-rt-14-dev
   xvfb xauth dpkg-dev file appstream desktop-file-utils shared-mime-info libxml2-utils libglib2.0-bin
 )

@@ -8,7 +8,9 @@ function(ringalign_gtest name label)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
   target_compile_definitions(${name} PRIVATE
     RINGALIGN_BINARY="$<TARGET_FILE:ringalign>"
-    RINGALIGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    RINGALIGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    # Debian's python3-h5py is installed for the system interpreter, not for one earlier on PATH
+    RINGALIGN_SYSTEM_PYTHON="/usr/bin/python3")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 

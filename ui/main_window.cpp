@@ -43,6 +43,8 @@
 #include "laser.hpp"
 #include "metrics.hpp"
 #include "plots.hpp"
+#include "sample_panel.hpp"
+#include "session_hdf5.hpp"
 #include "station_worker.hpp"
 #include "transport.hpp"
 #include "wafer_map.hpp"
@@ -295,6 +297,10 @@ QWidget* MainWindow::buildControls() {
     buildHoldControls(alignBox, alignForm);
     layout->addWidget(alignBox);
 
+    samplePanel_ = new SamplePanel;
+    connect(samplePanel_, &SamplePanel::relabelSession, this, &MainWindow::relabelSession);
+    layout->addWidget(samplePanel_);
+
     // Status
     auto* statusBox = new QGroupBox("Status");
     auto* statusForm = new QFormLayout(statusBox);
@@ -445,6 +451,12 @@ void MainWindow::buildMenus() {
                                                           "RingAlign sessions (*.json *.journal);;All files (*)");
         if (!path.isEmpty()) applyCodesFromSession(path);
     });
+    file->addAction("Export session as &HDF5…", this, [this] {
+        QString path = QFileDialog::getSaveFileName(this, "Export session as HDF5", QString(), "HDF5 (*.h5 *.hdf5)");
+        if (path.isEmpty()) return;
+        if (QFileInfo(path).suffix().isEmpty()) path += ".h5";
+        exportSessionHdf5(path);
+    });
     recentMenu_ = file->addMenu("Open &recent");
     rebuildRecentMenu();
     file->addSeparator();
@@ -582,7 +594,10 @@ void MainWindow::startAlignment() {
     logLine(QString("Align to %1 nm with the %2 method (journal %3)").arg(runTargetNm_, 0, 'f', 3).arg(method, lastJournal_));
     const double target = runTargetNm_;
     const QString journal = lastJournal_;
-    QMetaObject::invokeMethod(worker_, [w = worker_, target, method, journal] { w->align(target, method, journal); });
+    const SessionLabels labels = samplePanel_->labels();
+    QMetaObject::invokeMethod(worker_, [w = worker_, target, method, journal, labels] {
+        w->align(target, method, journal, labels);
+    });
 }
 
 void MainWindow::abortAlignment() {
@@ -644,12 +659,13 @@ bool MainWindow::exportSpectraCsv(const QString& path) {
         return false;
     }
     try {
-        writeSpectrumCsv(spectrum, path.toStdString());
+        // what was measured goes along as "#" lines, when the spectra are a session's
+        const std::vector<std::string> comments = session_ ? sessionCsvComments(*session_) : std::vector<std::string>{};
+        writeSpectrumCsv(spectrum, path.toStdString(), comments);
         logLine(QString("Exported %1 points to %2").arg(spectrum.size()).arg(path));
         if (!spectrumPlot_->initialSpectrum().empty()) {
-            const QFileInfo info(path);
-            const QString initialPath = info.path() + "/" + info.completeBaseName() + "-initial.csv";
-            writeSpectrumCsv(spectrumPlot_->initialSpectrum(), initialPath.toStdString());
+            const QString initialPath = QString::fromStdString(initialSpectrumCsvPath(path.toStdString()));
+            writeSpectrumCsv(spectrumPlot_->initialSpectrum(), initialPath.toStdString(), comments);
             logLine(QString("Exported the initial spectrum to %1").arg(initialPath));
         }
         return true;
@@ -657,6 +673,29 @@ bool MainWindow::exportSpectraCsv(const QString& path) {
         showError(QString("cannot export spectra: %1").arg(e.what()));
         return false;
     }
+}
+
+bool MainWindow::exportSessionHdf5(const QString& path) {
+    if (!session_) {
+        showError("nothing to export: run an alignment or open a session first");
+        return false;
+    }
+    try {
+        writeSessionHdf5(*session_, path.toStdString());
+        logLine(QString("Exported the session (%1 reads) to %2").arg(session_->reads.size()).arg(path));
+        return true;
+    } catch (const std::exception& e) {
+        showError(QString("cannot export HDF5: %1").arg(e.what()));
+        return false;
+    }
+}
+
+void MainWindow::relabelSession(const SessionLabels& labels) {
+    if (!session_) return;
+    session_->labels = labels;
+    sessionSaved_ = false;
+    logLine(QString("Session labelled: sample \"%1\", operator \"%2\" (File > Save session as keeps it)")
+                .arg(QString::fromStdString(labels.sampleId), QString::fromStdString(labels.operatorName)));
 }
 
 void MainWindow::addRecentFile(const QString& path) {
@@ -919,6 +958,7 @@ void MainWindow::redrawTrajectory() {
 }
 
 void MainWindow::showSession(const Session& session) {
+    samplePanel_->setSessionShown(true);
     // The plots as they were at the session's end.
     if (std::isfinite(session.targetNm)) runTargetNm_ = session.targetNm;
     spectrumPlot_->setInitialSpectrum(session.spectrumBefore);

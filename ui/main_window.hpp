@@ -33,6 +33,7 @@ class DetuningMapPlot;
 class HeaterPlot;
 class ConvergencePlot;
 class HoldCharts;
+class SamplePanel;
 class StationWorker;
 class WaferMap;
 
@@ -60,7 +61,10 @@ public:
     const std::vector<double>& shownHeaterVoltages() const { return shownVoltagesV_; }
     bool openSession(const QString& path);        // errors go to status + log
     bool saveSession(const QString& path);
-    bool exportSpectraCsv(const QString& path);
+    bool exportSpectraCsv(const QString& path);    // with the session's metadata as "#" lines
+    bool exportSessionHdf5(const QString& path);   // export/session_hdf5.hpp
+    // Writes the labels into the shown session (saved with File > Save session as).
+    void relabelSession(const SessionLabels& labels);
 
     bool isConnected() const { return station_.connected; }
     bool isRunning() const { return running_; }
@@ -191,6 +195,7 @@ private:
     double runTargetNm_ = 0;
     std::vector<double> codes_;
     std::vector<std::vector<double>> phaseHistory_;  // wrapped ring phases per read (simulators)
+    SamplePanel* samplePanel_ = nullptr;  // sample id, operator, notes for the next run
     std::optional<Session> session_;   // the last run or opened session
     bool sessionSaved_ = true;
     QString lastJournal_;

@@ -247,7 +247,8 @@ void StationWorker::emitSnapshot() {
     snapshotClock_.restart();
 }
 
-void StationWorker::align(double targetNm, const QString& method, const QString& sessionPath) {
+void StationWorker::align(double targetNm, const QString& method, const QString& sessionPath,
+                          const SessionLabels& labels) {
     RunOutcome outcome;
     if (!station_) {
         outcome.error = "not connected";
@@ -265,6 +266,7 @@ void StationWorker::align(double targetNm, const QString& method, const QString&
     AlignmentRunOptions options;
     options.targetNm = targetNm;
     options.sessionPath = sessionPath.toStdString();
+    options.labels = labels;
     options.spectrumHalfWidthNm = spectrumSpanNm(displayFsrNm(station)) / 2;
     options.spectrumPoints = spectrumPoints(station);
     options.progress = [this](const AlignmentProgress& p) { observe(p); };

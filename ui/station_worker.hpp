@@ -52,7 +52,8 @@ public slots:
     std::vector<double> applyCodes(const std::vector<double>& codes);
     // sessionPath: where runAlignment journals the run while it goes on (a crash
     // loses nothing) and writes the finished session.
-    void align(double targetNm, const QString& method, const QString& sessionPath);
+    // labels: what the session records about the run (sample, operator, notes).
+    void align(double targetNm, const QString& method, const QString& sessionPath, const SessionLabels& labels = {});
     void measureSpectrum(double centerNm);
     // Aligns, then holds for `seconds` (0: until Abort) with the simulated chip
     // drifting as `drift` says (simulators; "" none). Abort ends the hold and

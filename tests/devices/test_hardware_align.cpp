@@ -11,6 +11,7 @@
 #include "alignment.hpp"
 #include "emulator.hpp"
 #include "hardware_station.hpp"
+#include "session.hpp"
 
 using namespace ringalign;
 using namespace ringalign::devices;
@@ -100,8 +101,11 @@ TEST_P(HardwareAlign, AlignCommandAlignsADemoDieThroughTheEmulator) {
     o.laserLink = "/tmp/ringalign-align-laser-" + tag;
     Emulator emulator(o);
     emulator.start();
+    const std::string sessionPath = "/tmp/ringalign-align-session-" + tag + ".json";
+    std::remove(sessionPath.c_str());
     const std::string command = std::string(RINGALIGN_BINARY) + " align --target 1550 --json --board " + o.boardLink +
-                                " --laser " + o.laserLink + " --laser-model " + GetParam();
+                                " --laser " + o.laserLink + " --laser-model " + GetParam() + " --session " +
+                                sessionPath + " --sample-id emulated-C";
     std::FILE* pipe = ::popen(command.c_str(), "r");
     ASSERT_NE(pipe, nullptr);
     std::string out;
@@ -122,4 +126,15 @@ TEST_P(HardwareAlign, AlignCommandAlignsADemoDieThroughTheEmulator) {
     const double shortfallDb = 10 * std::log10(truth.alignedDropTransmission() / std::norm(truth.fields(1550.0, codes).drop));
     EXPECT_LT(shortfallDb, 1.0);
     EXPECT_NEAR(json.at("metrics_after").at("center_nm").get<double>(), 1550.0, 0.05);
+
+    // the session names the instruments as they named themselves, and the readings' unit
+    const Session session = loadSession(sessionPath);
+    EXPECT_EQ(session.labels.sampleId, "emulated-C");
+    EXPECT_EQ(session.boardFirmware.rfind("ringalign-emulated-due ", 0), 0u) << session.boardFirmware;
+    EXPECT_GT(session.boardFirmware.size(), std::string("ringalign-emulated-due ").size()) << "a firmware version";
+    const std::string laserTag = GetParam() == "keysight-8164b" ? "8164" : GetParam() == "santec-tsl550" ? "TSL-550" : "TSL-570";
+    EXPECT_NE(session.laserIdn.find(laserTag), std::string::npos) << session.laserIdn;
+    EXPECT_EQ(session.dropUnit, "V");
+    EXPECT_TRUE(session.calibration.is_object());
+    std::remove(sessionPath.c_str());
 }

@@ -18,6 +18,11 @@ for path in ./usr/bin/ringalign ./usr/share/man/man1/ringalign.1.gz \
             ./usr/share/icons/hicolor/scalable/apps/io.github.ringalign.RingAlign.svg; do
   grep -q " $path\$" <<<"$listing" || { echo "missing from the package: $path"; fail=1; }
 done
+# the libraries the binary links, HDF5 among them, are the package's dependencies
+depends=$(dpkg-deb -f "$deb" Depends)
+for library in libqwt-qt5 libhdf5 libnlopt libserialport; do
+  grep -q "$library" <<<"$depends" || { echo "Depends does not name $library: $depends"; fail=1; }
+done
 dpkg-deb -x "$deb" "$work/root"
 share=$work/root/usr/share
 desktop-file-validate "$share/applications/io.github.ringalign.RingAlign.desktop" || fail=1

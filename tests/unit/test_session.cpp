@@ -96,6 +96,16 @@ void expectSameSession(const Session& a, const Session& b) {
     EXPECT_EQ(a.schemaVersion, b.schemaVersion);
     EXPECT_EQ(a.createdUtc, b.createdUtc);
     EXPECT_EQ(a.station, b.station);
+    EXPECT_EQ(a.labels.sampleId, b.labels.sampleId);
+    EXPECT_EQ(a.labels.operatorName, b.labels.operatorName);
+    EXPECT_EQ(a.labels.notes, b.labels.notes);
+    EXPECT_EQ(a.softwareVersion, b.softwareVersion);
+    EXPECT_EQ(a.boardFirmware, b.boardFirmware);
+    EXPECT_EQ(a.laserIdn, b.laserIdn);
+    EXPECT_EQ(a.dropUnit, b.dropUnit);
+    EXPECT_EQ(a.thruUnit, b.thruUnit);
+    EXPECT_EQ(a.profile, b.profile);
+    EXPECT_EQ(a.calibration, b.calibration);
     EXPECT_EQ(a.method, b.method);
     EXPECT_TRUE(same(a.targetNm, b.targetNm)) << a.targetNm << " vs " << b.targetNm;
     EXPECT_EQ(a.chip, b.chip);
@@ -132,6 +142,14 @@ Session makeSession(int readCount) {
     s.station = "simulator: die C (\"quoted\", unicode \xce\xbb)";
     s.method = "paper";
     s.targetNm = 1550.6;
+    s.labels = {"wafer 7, die B3", "A. N. Engineer", "second cool-down;\nfibre re-aligned \"by hand\""};
+    s.softwareVersion = "0.1.0";
+    s.boardFirmware = "ringalign-due 1.0";
+    s.laserIdn = "SANTEC,TSL-570,12345678,1.2";
+    s.dropUnit = "V";
+    s.thruUnit = "mV";  // a unit of its own survives
+    s.profile = {{"name", "bench 2"}, {"laser_power_mw", 2.0}};
+    s.calibration = detectorToJson(DetectorChain{});
     s.chip = nlohmann::json::parse(R"({"kappa":[0.7071,0.2646,0.2,0.2,0.2646,0.7071],"ring_length_um":263.5,
         "neff":2.524,"ng":3.671,"lambda0_nm":1550.0,"loss_db_per_cm":20.0,"phase_offset_rad":[0.1,-2.9,3.1,0.0,1.5],
         "v2pi_v":[2.6,2.7,2.5,2.65,2.55],"crosstalk":[[1,0.05,0,0,0],[0.05,1,0.05,0,0],[0,0.05,1,0.05,0],
@@ -591,4 +609,91 @@ TEST(Session, UtcTimestampIsIso8601) {
     EXPECT_EQ(t[10], 'T');
     EXPECT_EQ(t.back(), 'Z');
     EXPECT_GE(std::stoi(t.substr(0, 4)), 2024);
+}
+
+TEST(Session, MetadataGoesFirstInTheFileAndRoundTripsThroughAJournal) {
+    TempDir dir;
+    const Session original = makeSession(20);
+    const std::string text = sessionToJson(original);
+    // what was measured is near the top, for a person reading the file
+    EXPECT_LT(text.find("\"sample_id\": \"wafer 7, die B3\""), text.find("\"reads\""));
+    EXPECT_NE(text.find("\"drop_unit\": \"V\""), std::string::npos);
+    const std::string path = dir.file("s.json");
+    {
+        SessionJournal journal(path, original);  // the header line holds the metadata, the reads follow
+        const Session fromJournal = loadJournal(journalPathFor(path));
+        expectSameSession(original, fromJournal);
+    }
+}
+
+// A session written by RingAlign 0.1.0 at commit 004561c, before sessions
+// recorded sample, operator, versions and units (align --sim --chip B
+// --target 1550.6 --method fast, 61-point spectra): it still opens, with the
+// unit every station of that version read in.
+TEST(Session, SessionFromBeforeTheMetadataStillOpens) {
+    const Session s = loadSession(std::string(RINGALIGN_SOURCE_DIR) + "/tests/data/session-0.1.0-before-metadata.json");
+    EXPECT_TRUE(s.complete);
+    EXPECT_EQ(s.station, "simulated chip B");
+    EXPECT_EQ(s.method, "fast");
+    EXPECT_EQ(s.reads.size(), 993u);
+    EXPECT_EQ(s.spectrumAfter.size(), 61u);
+    EXPECT_NEAR(s.metricsAfter.centerNm, 1550.6, 0.05);
+    EXPECT_EQ(s.labels.sampleId, "");
+    EXPECT_EQ(s.softwareVersion, "");
+    EXPECT_EQ(s.dropUnit, "V");
+    EXPECT_EQ(s.thruUnit, "V");
+    EXPECT_TRUE(s.profile.is_null());
+    EXPECT_TRUE(s.calibration.is_null());
+    // and saving it again writes the new fields without losing a read
+    const Session again = sessionFromJson(sessionToJson(s), "memory");
+    expectSameSession(s, again);
+}
+
+TEST(Session, MetadataFieldsOfTheWrongTypeAreNamed) {
+    std::string text = sessionToJson(makeSession(2));
+    const std::string good = "\"operator\": \"A. N. Engineer\"";
+    text.replace(text.find(good), good.size(), "\"operator\": 7");
+    EXPECT_NE(errorOf([&] { sessionFromJson(text, "s.json"); }).find("field 'operator' must be a string"),
+              std::string::npos);
+    text = sessionToJson(makeSession(2));
+    const size_t at = text.find("\"profile\": ");
+    text.replace(at, text.find('\n', at) - at, "\"profile\": [1, 2],");
+    EXPECT_NE(errorOf([&] { sessionFromJson(text, "s.json"); }).find("field 'profile' must be an object or null"),
+              std::string::npos);
+}
+
+TEST(Session, CsvExportCarriesTheMetadataAsCommentLines) {
+    TempDir dir;
+    Session s = makeSession(5);
+    s.spectrumAfter = s.spectrumBefore;
+    for (double& d : s.spectrumAfter.dropDb) d += 10;
+    const std::string path = dir.file("die B3.csv");
+    const std::vector<std::string> written = exportSessionSpectraCsv(s, path);
+    ASSERT_EQ(written.size(), 2u);
+    EXPECT_EQ(written[1], dir.file("die B3-initial.csv"));
+
+    const std::string text = readFile(path);
+    EXPECT_EQ(text.rfind("# sample_id: \"wafer 7, die B3\"\n# operator: \"A. N. Engineer\"\n", 0), 0u) << text.substr(0, 200);
+    EXPECT_NE(text.find("# notes: \"second cool-down;\\nfibre re-aligned \\\"by hand\\\"\"\n"), std::string::npos);
+    EXPECT_NE(text.find("# target_nm: 1550.6\n"), std::string::npos);
+    EXPECT_NE(text.find("# drop_unit: \"V\"\n# thru_unit: \"mV\"\n"), std::string::npos);
+    EXPECT_NE(text.find("\nwavelength_nm,drop_db,thru_db\n"), std::string::npos);
+    for (const std::string& line : {std::string("# calibration: "), std::string("# software_version: \"0.1.0\"")})
+        EXPECT_NE(text.find(line), std::string::npos) << line;
+
+    // the reader skips the comments and gets the numbers back (to the 6 decimals written)
+    const Spectrum after = readSpectrumCsv(path), before = readSpectrumCsv(written[1]);
+    ASSERT_EQ(after.size(), s.spectrumAfter.size());
+    ASSERT_EQ(before.size(), s.spectrumBefore.size());
+    for (size_t i = 0; i < after.size(); ++i) {
+        EXPECT_NEAR(after.dropDb[i], s.spectrumAfter.dropDb[i], 1e-6);
+        EXPECT_NEAR(before.dropDb[i], s.spectrumBefore.dropDb[i], 1e-6);
+    }
+
+    Session none = makeSession(0);
+    none.spectrumBefore = {};
+    EXPECT_NE(errorOf([&] { exportSessionSpectraCsv(none, dir.file("none.csv")); }).find("no spectrum"),
+              std::string::npos);
+    EXPECT_EQ(initialSpectrumCsvPath("/a.b/run"), "/a.b/run-initial.csv");
+    EXPECT_EQ(initialSpectrumCsvPath("run.csv"), "run-initial.csv");
 }
