@@ -110,6 +110,10 @@ PassbandMetrics measurePassband(const Spectrum& s, double referenceNm) {
     m.bw3dbNm = right3 - left3;
     m.bw1dbNm = right1 - left1;
     m.centerNm = 0.5 * (left3 + right3);
+    m.edge1dbLowNm = left1;
+    m.edge1dbHighNm = right1;
+    m.edge3dbLowNm = left3;
+    m.edge3dbHighNm = right3;
 
     if (std::isfinite(left1) && std::isfinite(right1)) {
         // ripple: between the outermost local maxima inside the 1 dB band, so

@@ -37,6 +37,10 @@ struct PassbandMetrics {
     double bw3dbNm = none;
     double rippleDb = none;
     double thruExtinctionDb = none;
+    // The interpolated crossings the bandwidths are measured between (plot
+    // markers; not in metricsJson, whose keys stay those of spectrum --json).
+    double edge1dbLowNm = none, edge1dbHighNm = none;
+    double edge3dbLowNm = none, edge3dbHighNm = none;
 };
 
 PassbandMetrics measurePassband(const Spectrum& spectrum,

@@ -42,6 +42,7 @@
 #include "hold_charts.hpp"
 #include "laser.hpp"
 #include "metrics.hpp"
+#include "plot_export.hpp"
 #include "plots.hpp"
 #include "sample_panel.hpp"
 #include "session_hdf5.hpp"
@@ -462,12 +463,54 @@ void MainWindow::buildMenus() {
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
+    buildPlotsMenu();
     QMenu* help = menuBar()->addMenu("&Help");
     help->addAction("&About RingAlign", this, [this] {
         QMessageBox::about(this, "About RingAlign",
                            "RingAlign: automatic resonance alignment of high-order microring filters, "
                            "after Mak et al., IEEE JQE 2015.");
     });
+}
+
+void MainWindow::buildPlotsMenu() {
+    QMenu* plots = menuBar()->addMenu("&Plots");
+    QAction* reset = plots->addAction("&Reset all views", this, [this] {
+        for (const auto& figure : figures()) plotNavigator(figure.first)->reset();
+    });
+    reset->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_0));
+    QAction* figuresAction = plots->addAction("Save &figures…", this, [this] {
+        const QString dir = QFileDialog::getExistingDirectory(this, "Save figures (PNG, SVG, PDF of every plot) in");
+        if (!dir.isEmpty()) saveFigures(dir);
+    });
+    figuresAction->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_F));
+    plots->addSeparator();
+    // Each plot's own context menu (reset, copy, export), reachable from the keyboard here too.
+    for (const auto& figure : figures()) {
+        QMenu* one = plots->addMenu(figure.first->title().text());
+        one->addActions(figure.first->canvas()->actions());
+    }
+}
+
+QVector<std::pair<QwtPlot*, QString>> MainWindow::figures() const {
+    return {{spectrumPlot_, "spectrum"}, {mapPlot_, "detuning-map"}, {heaterPlot_, "heaters"},
+            {convergencePlot_, "convergence"}};
+}
+
+PlotNavigator* MainWindow::plotNavigator(QwtPlot* plot) const {
+    return plot->findChild<PlotNavigator*>(QString(), Qt::FindDirectChildrenOnly);
+}
+
+QStringList MainWindow::saveFigures(const QString& dir) {
+    // Named after the session file when there is one: the figures of run-20261213-071026 stay together.
+    const QString stem = currentFile_.isEmpty() ? QString("ringalign") : QFileInfo(currentFile_).completeBaseName();
+    try {
+        const QStringList written = ui::saveFigures(figures(), dir, stem);
+        logLine(QString("Saved %1 figures to %2 (%3-*.png, .svg, .pdf)").arg(written.size()).arg(dir, stem));
+        return written;
+    } catch (const std::exception& e) {
+        showError(QString("cannot save figures: %1").arg(e.what()));
+        return {};
+    }
 }
 
 // ---------------------------------------------------------------- settings

@@ -6,6 +6,7 @@
 #include <QVector>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include "run_snapshot.hpp"
 #include "station_worker.hpp"
@@ -21,6 +22,7 @@ class QPushButton;
 class QSpinBox;
 class QTabWidget;
 class QMenu;
+class QwtPlot;
 
 namespace ringalign {
 class SimulatedChip;
@@ -34,6 +36,7 @@ class HeaterPlot;
 class ConvergencePlot;
 class HoldCharts;
 class SamplePanel;
+class PlotNavigator;
 class StationWorker;
 class WaferMap;
 
@@ -63,6 +66,8 @@ public:
     bool saveSession(const QString& path);
     bool exportSpectraCsv(const QString& path);    // with the session's metadata as "#" lines
     bool exportSessionHdf5(const QString& path);   // export/session_hdf5.hpp
+    // Every plot as PNG, SVG and PDF in dir (Plots > Save figures); the files written.
+    QStringList saveFigures(const QString& dir);
     // Writes the labels into the shown session (saved with File > Save session as).
     void relabelSession(const SessionLabels& labels);
 
@@ -114,6 +119,10 @@ private:
     QWidget* buildControls();
     QWidget* buildPlots();
     void buildMenus();
+    void buildPlotsMenu();
+    // The four plots and their figure names (spectrum, detuning-map, heaters, convergence).
+    QVector<std::pair<QwtPlot*, QString>> figures() const;
+    PlotNavigator* plotNavigator(QwtPlot* plot) const;
     void loadSettings();
     void saveSettings() const;
     void refreshPorts();

@@ -18,6 +18,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "metrics.hpp"
+
 namespace ringalign::ui {
 namespace {
 
@@ -72,6 +74,30 @@ void setCurveData(QwtPlotCurve* curve, const std::vector<double>& x, const std::
     curve->setSamples(x.data(), y.data(), static_cast<int>(std::min(x.size(), y.size())));
 }
 
+// A dotted vertical line with a small label at the top: a passband figure's place.
+QwtPlotMarker* makeEdgeMarker(QwtPlot* plot, const QString& title, const QColor& color, Qt::PenStyle style,
+                              bool inLegend) {
+    auto* marker = new QwtPlotMarker(title);
+    marker->setLineStyle(QwtPlotMarker::VLine);
+    marker->setLinePen(color, 1.0, style);
+    marker->setLabelAlignment(Qt::AlignRight | Qt::AlignTop);
+    marker->setItemAttribute(QwtPlotItem::Legend, inLegend);
+    marker->setLegendIconSize(QSize(16, 8));
+    marker->setVisible(false);
+    marker->attach(plot);
+    return marker;
+}
+
+// The value of a sampled curve at x (linear between samples); NaN outside it.
+double valueAt(const std::vector<double>& x, const std::vector<double>& y, double at) {
+    if (x.size() < 2 || at < x.front() || at > x.back()) return std::nan("");
+    const size_t i = std::min<size_t>(std::upper_bound(x.begin(), x.end(), at) - x.begin(), x.size() - 1);
+    const double t = (at - x[i - 1]) / (x[i] - x[i - 1]);
+    return y[i - 1] + t * (y[i] - y[i - 1]);
+}
+
+QString decibels(double db) { return std::isfinite(db) ? QString("%1 dB").arg(db, 0, 'f', 2) : QString("—"); }
+
 }  // namespace
 
 // ---------------------------------------------------------------- spectrum
@@ -94,9 +120,49 @@ SpectrumPlot::SpectrumPlot(QWidget* parent) : QwtPlot(parent) {
     reference_->setLegendIconSize(QSize(16, 8));
     reference_->setVisible(false);
     reference_->attach(this);
+    const QColor edgeColor(60, 140, 60);
+    centre_ = makeEdgeMarker(this, "Centre", edgeColor, Qt::SolidLine, true);
+    for (int side = 0; side < 2; ++side) {
+        edges1db_[side] = makeEdgeMarker(this, "1 dB edges", edgeColor, Qt::DashLine, side == 0);
+        edges3db_[side] = makeEdgeMarker(this, "3 dB edges", edgeColor, Qt::DotLine, side == 0);
+    }
     insertLegend(new QwtLegend, QwtPlot::BottomLegend);
-    setAxisScale(xBottom, 1549, 1552);
-    setAxisScale(yLeft, -60, 2);
+    navigator_ = new PlotNavigator(this, [this](const QPointF& v) { return readout(v); });
+    navigator_->setHome(QRectF(QPointF(1549, -60), QPointF(1552, 2)));
+}
+
+QString SpectrumPlot::readout(const QPointF& v) const {
+    const Spectrum& s = current_.empty() ? initial_ : current_;
+    QString text = QString("%1 nm, %2").arg(v.x(), 0, 'f', 4).arg(decibels(v.y()));
+    if (!s.empty())
+        text += QString("\ndrop %1, through %2")
+                    .arg(decibels(valueAt(s.wavelengthNm, s.dropDb, v.x())),
+                         decibels(valueAt(s.wavelengthNm, s.thruDb, v.x())));
+    return text;
+}
+
+void SpectrumPlot::markPassband() {
+    marked_ = current_.empty() ? PassbandMetrics{} : measurePassband(current_, referenceNm_ > 0 ? referenceNm_ : std::nan(""));
+    auto place = [](QwtPlotMarker* marker, double nm, const QString& label) {
+        marker->setVisible(std::isfinite(nm));
+        if (!std::isfinite(nm)) return;
+        marker->setXValue(nm);
+        QwtText text(label);
+        text.setColor(QColor(40, 110, 40));
+        QFont font;
+        font.setPointSizeF(font.pointSizeF() * 0.8);
+        text.setFont(font);
+        marker->setLabel(text);
+    };
+    place(centre_, marked_.centerNm, QString(" centre %1").arg(marked_.centerNm, 0, 'f', 3));
+    place(edges1db_[0], marked_.edge1dbLowNm, "1 dB ");
+    place(edges1db_[1], marked_.edge1dbHighNm, " 1 dB");
+    place(edges3db_[0], marked_.edge3dbLowNm, "3 dB ");
+    place(edges3db_[1], marked_.edge3dbHighNm, " 3 dB");
+    // the low edges' labels sit left of their lines, the high ones right, so they do not overlap
+    edges1db_[0]->setLabelAlignment(Qt::AlignLeft | Qt::AlignTop);
+    edges3db_[0]->setLabelAlignment(Qt::AlignLeft | Qt::AlignBottom);
+    edges3db_[1]->setLabelAlignment(Qt::AlignRight | Qt::AlignBottom);
 }
 
 void SpectrumPlot::setInitialSpectrum(const Spectrum& spectrum) {
@@ -110,6 +176,7 @@ void SpectrumPlot::setCurrentSpectrum(const Spectrum& spectrum) {
     current_ = spectrum;
     setCurveData(drop_, spectrum.wavelengthNm, spectrum.dropDb);
     setCurveData(thru_, spectrum.wavelengthNm, spectrum.thruDb);
+    markPassband();
     rescale();
 }
 
@@ -120,24 +187,25 @@ void SpectrumPlot::setReferenceNm(double wavelengthNm) {
     label.setColor(kReferenceColor);
     reference_->setLabel(label);
     reference_->setVisible(true);
+    markPassband();
 }
 
 void SpectrumPlot::clearSpectra() {
     current_ = Spectrum{};
     initial_ = Spectrum{};
     for (auto* curve : {drop_, thru_, initialDrop_, initialThru_}) curve->setSamples(QVector<QPointF>{});
+    markPassband();
 }
 
 void SpectrumPlot::rescale() {
     const Spectrum& s = current_.empty() ? initial_ : current_;
     if (s.empty()) return;
-    setAxisScale(xBottom, s.wavelengthNm.front(), s.wavelengthNm.back());
     // Keep the top of the passband and ~60 dB below it: deeper is noise floor.
     double top = -300;
     for (const Spectrum* sp : {&current_, &initial_})
         for (size_t i = 0; i < sp->size(); ++i) top = std::max({top, sp->dropDb[i], sp->thruDb[i]});
     top = std::ceil(top / 5.0) * 5.0 + 2;
-    setAxisScale(yLeft, top - 62, top);
+    navigator_->setHome(QRectF(QPointF(s.wavelengthNm.front(), top - 62), QPointF(s.wavelengthNm.back(), top)));
 }
 
 // ---------------------------------------------------------------- detuning map
@@ -197,8 +265,17 @@ DetuningMapPlot::DetuningMapPlot(QWidget* parent) : QwtPlot(parent) {
     now_ = makeMarker(QwtSymbol::Cross, Qt::white, 13);
     now_->setSymbol(new QwtSymbol(QwtSymbol::XCross, QBrush(), QPen(Qt::white, 2.5), QSize(12, 12)));
 
-    setAxisScale(xBottom, -M_PI, M_PI);
-    setAxisScale(yLeft, -M_PI, M_PI);
+    navigator_ = new PlotNavigator(this, [this](const QPointF& v) { return readout(v); });
+    navigator_->setHome(QRectF(QPointF(-M_PI, -M_PI), QPointF(M_PI, M_PI)));
+}
+
+QString DetuningMapPlot::readout(const QPointF& v) const {
+    QString text = QString("φ%1 %2 rad, φ%3 %4 rad")
+                       .arg(ringNames_[0]).arg(v.x(), 0, 'f', 3).arg(ringNames_[1]).arg(v.y(), 0, 'f', 3);
+    const QwtInterval xs = raster_->interval(Qt::XAxis), ys = raster_->interval(Qt::YAxis);
+    if (xs.contains(v.x()) && ys.contains(v.y()) && raster_->numColumns() > 0)
+        text += QString("\ndrop %1 re. aligned").arg(decibels(raster_->value(v.x(), v.y())));
+    return text;
 }
 
 void DetuningMapPlot::setMap(const DetuningMap& map, double alignedPower) {
@@ -217,8 +294,9 @@ void DetuningMapPlot::setMap(const DetuningMap& map, double alignedPower) {
     raster_->setInterval(Qt::XAxis, QwtInterval(map.minRad - half, map.maxRad + half));
     raster_->setInterval(Qt::YAxis, QwtInterval(map.minRad - half, map.maxRad + half));
     spectrogram_->invalidateCache();
-    setAxisScale(xBottom, map.minRad, map.maxRad);
-    setAxisScale(yLeft, map.minRad, map.maxRad);
+    ringNames_[0] = QString::number(map.ringX + 1);
+    ringNames_[1] = QString::number(map.ringY + 1);
+    navigator_->setHome(QRectF(QPointF(map.minRad, map.minRad), QPointF(map.maxRad, map.maxRad)));
     setAxisTitle(xBottom, axisText(QString("φ ring %1 (rad)").arg(map.ringX + 1)));
     setAxisTitle(yLeft, axisText(QString("φ ring %1 (rad)").arg(map.ringY + 1)));
 }
@@ -295,7 +373,16 @@ HeaterPlot::HeaterPlot(QWidget* parent) : QwtPlot(parent) {
     limit_->setLinePen(kLimitColor, 1.5, Qt::DashLine);
     limit_->setLabelAlignment(Qt::AlignLeft | Qt::AlignTop);
     limit_->attach(this);
+    navigator_ = new PlotNavigator(this, [this](const QPointF& v) { return readout(v); });
     setRange(5, 3.0, 3.0);
+}
+
+QString HeaterPlot::readout(const QPointF& v) const {
+    const int ring = static_cast<int>(std::lround(v.x()));
+    QString text = QString("cursor %1 V").arg(v.y(), 0, 'f', 3);
+    if (ring >= 0 && ring < voltages_.size())
+        text = QString("R%1 %2 V (%3)").arg(ring + 1).arg(voltages_[ring], 0, 'f', 3).arg(text);
+    return text;
 }
 
 void HeaterPlot::setRange(int ringCount, double voltageLimitV, double vMaxV) {
@@ -305,8 +392,7 @@ void HeaterPlot::setRange(int ringCount, double voltageLimitV, double vMaxV) {
     QwtText label(QString("limit %1 V").arg(voltageLimitV, 0, 'f', 2));
     label.setColor(kLimitColor);
     limit_->setLabel(label);
-    setAxisScale(yLeft, 0, std::max(voltageLimitV, vMaxV) * 1.12);
-    setAxisScale(xBottom, -0.6, ringCount - 0.4, 1.0);
+    navigator_->setHome(QRectF(QPointF(-0.6, 0), QPointF(ringCount - 0.4, std::max(voltageLimitV, vMaxV) * 1.12)), 1.0);
     setAxisMaxMinor(xBottom, 0);
     if (voltages_.size() != ringCount) setVoltages(std::vector<double>(static_cast<size_t>(ringCount), 0.0));
 }
@@ -333,12 +419,26 @@ ConvergencePlot::ConvergencePlot(QWidget* parent) : QwtPlot(parent) {
     insertLegend(new QwtLegend, QwtPlot::BottomLegend);
     setReadingUnit("V");
     showPhaseError(true);
-    setAxisAutoScale(xBottom);
-    setAxisAutoScale(yLeft);
     setAxisAutoScale(yRight);
+    navigator_ = new PlotNavigator(this, [this](const QPointF& v) { return readout(v); });
+    navigator_->setHome(QRectF());  // autoscale while the user has not zoomed
 }
 
-void ConvergencePlot::setReadingUnit(const QString& unit) { setAxisTitle(yLeft, axisText("Drop reading (" + unit + ")")); }
+QString ConvergencePlot::readout(const QPointF& v) const {
+    const long read = std::lround(v.x());
+    QString text = QString("read %1, cursor %2 %3").arg(read).arg(v.y(), 0, 'g', 4).arg(readingUnit_);
+    if (read >= 1 && read <= reads_.size())
+        text += QString("\ndrop %1 %2, best %3 %2")
+                    .arg(dropValues_[read - 1], 0, 'g', 4)
+                    .arg(readingUnit_)
+                    .arg(bestValues_[read - 1], 0, 'g', 4);
+    return text;
+}
+
+void ConvergencePlot::setReadingUnit(const QString& unit) {
+    readingUnit_ = unit;
+    setAxisTitle(yLeft, axisText("Drop reading (" + unit + ")"));
+}
 
 void ConvergencePlot::clear() {
     reads_.clear();

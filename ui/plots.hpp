@@ -1,12 +1,16 @@
 #pragma once
 // The window's live plots (Qwt 6.1). Each takes plain core data and knows
 // nothing of stations or threads; the main window feeds them snapshots.
+// Each has a PlotNavigator (zoom, pan, reset, cursor readout, export) that
+// keeps the user's view while the data changes.
 #include <qwt_plot.h>
 
 #include <QVector>
 #include <vector>
 
 #include "detuning_map.hpp"
+#include "metrics.hpp"
+#include "plot_navigator.hpp"
 #include "spectrum.hpp"
 
 class QwtPlotCurve;
@@ -30,15 +34,26 @@ public:
     const Spectrum& currentSpectrum() const { return current_; }
     const Spectrum& initialSpectrum() const { return initial_; }
     double referenceNm() const { return referenceNm_; }
+    // The passband figures the markers show (of the current spectrum, at the reference).
+    const PassbandMetrics& markedPassband() const { return marked_; }
+    PlotNavigator* navigator() const { return navigator_; }
+    // "1550.6123 nm, -3.02 dB | drop -2.95 dB, through -14.1 dB" (the curves at that wavelength).
+    QString readout(const QPointF& value) const;
 
 private:
     void rescale();
+    void markPassband();
     QwtPlotCurve* drop_;
     QwtPlotCurve* thru_;
     QwtPlotCurve* initialDrop_;
     QwtPlotCurve* initialThru_;
     QwtPlotMarker* reference_;
+    QwtPlotMarker* centre_;
+    QwtPlotMarker* edges1db_[2];
+    QwtPlotMarker* edges3db_[2];
+    PlotNavigator* navigator_;
     Spectrum current_, initial_;
+    PassbandMetrics marked_;
     double referenceNm_ = 0;
 };
 
@@ -55,8 +70,13 @@ public:
     void setNote(const QString& note);  // what the map shows (model, hardware caveat), under the plot
     QString note() const;
     int trajectoryPointCount() const;
+    PlotNavigator* navigator() const { return navigator_; }
+    // "φ1 0.123 rad, φ2 -1.234 rad: drop -12.3 dB"
+    QString readout(const QPointF& value) const;
 
 private:
+    PlotNavigator* navigator_;
+    QString ringNames_[2] = {"1", "2"};
     QwtPlotSpectrogram* spectrogram_;
     QwtMatrixRasterData* raster_;  // owned by spectrogram_
     QwtPlotCurve* trajectory_;
@@ -74,8 +94,12 @@ public:
     void setVoltages(const std::vector<double>& voltagesV);
     const QVector<double>& voltages() const { return voltages_; }
     double limitV() const;  // where the limit line is drawn
+    PlotNavigator* navigator() const { return navigator_; }
+    // "R3 1.234 V (cursor 1.50 V)"
+    QString readout(const QPointF& value) const;
 
 private:
+    PlotNavigator* navigator_;
     QwtPlotBarChart* bars_;
     QwtPlotMarker* limit_;
     QVector<double> voltages_;
@@ -94,8 +118,12 @@ public:
     void append(const std::vector<double>& dropReadings, const std::vector<double>& phaseErrorRad);
     void showPhaseError(bool show);
     int pointCount() const { return static_cast<int>(reads_.size()); }
+    PlotNavigator* navigator() const { return navigator_; }
+    QString readout(const QPointF& value) const;
 
 private:
+    PlotNavigator* navigator_;
+    QString readingUnit_ = "V";
     QwtPlotCurve* drop_;
     QwtPlotCurve* bestDrop_;
     QwtPlotCurve* phaseError_;
