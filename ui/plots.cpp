@@ -129,6 +129,10 @@ SpectrumPlot::SpectrumPlot(QWidget* parent) : QwtPlot(parent) {
     insertLegend(new QwtLegend, QwtPlot::BottomLegend);
     navigator_ = new PlotNavigator(this, [this](const QPointF& v) { return readout(v); });
     navigator_->setHome(QRectF(QPointF(1549, -60), QPointF(1552, 2)));
+    connect(navigator_, &PlotNavigator::viewChanged, this, [this] {
+        markPassband();
+        replot();
+    });
 }
 
 QString SpectrumPlot::readout(const QPointF& v) const {
@@ -154,11 +158,14 @@ void SpectrumPlot::markPassband() {
         text.setFont(font);
         marker->setLabel(text);
     };
+    // Edge labels only where they fit: on the whole sweep the band is a few pixels wide (the legend names the lines).
+    const double viewNm = axisScaleDiv(xBottom).range();
+    const bool roomy = std::isfinite(marked_.bw3dbNm) && marked_.bw3dbNm > viewNm / 6;
     place(centre_, marked_.centerNm, QString(" centre %1").arg(marked_.centerNm, 0, 'f', 3));
-    place(edges1db_[0], marked_.edge1dbLowNm, "1 dB ");
-    place(edges1db_[1], marked_.edge1dbHighNm, " 1 dB");
-    place(edges3db_[0], marked_.edge3dbLowNm, "3 dB ");
-    place(edges3db_[1], marked_.edge3dbHighNm, " 3 dB");
+    place(edges1db_[0], marked_.edge1dbLowNm, roomy ? "1 dB " : "");
+    place(edges1db_[1], marked_.edge1dbHighNm, roomy ? " 1 dB" : "");
+    place(edges3db_[0], marked_.edge3dbLowNm, roomy ? "3 dB " : "");
+    place(edges3db_[1], marked_.edge3dbHighNm, roomy ? " 3 dB" : "");
     // the low edges' labels sit left of their lines, the high ones right, so they do not overlap
     edges1db_[0]->setLabelAlignment(Qt::AlignLeft | Qt::AlignTop);
     edges3db_[0]->setLabelAlignment(Qt::AlignLeft | Qt::AlignBottom);

@@ -3,7 +3,7 @@
 // markers where the passband figures say, keeps the zoom while the data
 // changes, zooms with the wheel, pans, resets, and exports every plot as
 // PNG, SVG and PDF (checked as real files) and to the clipboard.
-// RINGALIGN_SCREENSHOT_DIR (optional): where the zoomed screenshot goes.
+// RINGALIGN_SCREENSHOT_DIR (optional): where the zoomed screenshot and the figures go.
 #include <qwt_plot_canvas.h>
 #include <qwt_scale_map.h>
 
@@ -214,6 +214,9 @@ private slots:
         QVERIFY(!exportPlot(window_->spectrumPlot(), dir.filePath("no/such/dir/plot.png")).isEmpty());
         QVERIFY(window_->saveFigures(dir.filePath("no/such/dir")).isEmpty());
         QVERIFY(window_->statusError().contains("no/such/dir"));
+
+        if (qEnvironmentVariableIsSet("RINGALIGN_SCREENSHOT_DIR"))  // the figures, to open and look at
+            QCOMPARE(window_->saveFigures(qEnvironmentVariable("RINGALIGN_SCREENSHOT_DIR")).size(), 12);
 
         copyPlotToClipboard(window_->spectrumPlot());
         const QImage copied = QApplication::clipboard()->image();
