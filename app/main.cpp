@@ -15,7 +15,7 @@ namespace {
 
 const char* const kForms =
     "Forms:\n"
-    "  ringalign [--demo] [FILE...]                        the window (FILE: session files or journals)\n"
+    "  ringalign [--demo] [--log-file FILE] [FILE...]      the window (FILE: session files or journals)\n"
     "  ringalign --screenshot OUT.png [--demo [--align NM [--hold S [--hold-drift PROFILE]]] | FILE]\n"
     "  ringalign spectrum [--design D] [--start NM --stop NM --points N] [--csv FILE] [--json]\n"
     "  ringalign design --rings N --response butterworth|chebyshev [--ripple-db R] --bandwidth-nm B\n"
@@ -51,6 +51,7 @@ struct GuiCommandLine {
     std::string holdDrift = "ramp:1";
     CLI::Option* holdOption = nullptr;
     std::vector<std::string> files;
+    std::string logFile;
     bool man = false;
 };
 
@@ -83,6 +84,11 @@ void addWindowOptions(CLI::App& root, GuiCommandLine& gui) {
         ->type_name("FILE...")
         ->check(ringalign::cli::quiet(CLI::ExistingFile))
         ->excludes(demo)
+        ->group(g);
+    root.add_option("--log-file", gui.logFile,
+                    "Where the window's log goes as well as its pane, rotated at 1 MB, 3 old files kept "
+                    "(default: ~/.local/share/RingAlign/RingAlign/logs/ringalign.log)")
+        ->type_name("FILE")
         ->group(g);
     root.add_flag("--man", gui.man, "Print the man page (roff) and exit")->group("");  // for the build
 }
@@ -143,7 +149,7 @@ int main(int argc, char** argv) {
     }
     const auto chosen = root.get_subcommands();
     if (!chosen.empty()) {
-        if (gui.demo || gui.screenshotOption->count() || !gui.files.empty()) {
+        if (gui.demo || gui.screenshotOption->count() || !gui.files.empty() || !gui.logFile.empty()) {
             std::cerr << "ringalign: window options go without a command\n";
             return kExitUsage;
         }
@@ -158,6 +164,7 @@ int main(int argc, char** argv) {
     launch.holdSeconds = gui.holdOption->count() ? gui.holdSeconds : 0;
     launch.holdDrift = gui.holdDrift;
     launch.files = gui.files;
+    launch.logFile = gui.logFile;
     return ringalign::ui::runGui(argv[0], launch);
 #else
     std::cerr << "ringalign: built without the window; give a command\n\n" << root.help();

@@ -10,6 +10,7 @@
 
 #include "gui_main.hpp"
 
+#include "log_file.hpp"
 #include "main_window.hpp"
 
 namespace {
@@ -91,6 +92,13 @@ int runGui(const char* program, const GuiLaunch& launch) {
     QApplication::setApplicationName("RingAlign");
     QApplication::setApplicationVersion(RINGALIGN_UI_VERSION);
     QApplication::setDesktopFileName("io.github.ringalign.RingAlign");
+    if (!launch.logFile.empty()) {
+        const QString problem = openLogFile(QString::fromStdString(launch.logFile));
+        if (!problem.isEmpty()) {
+            std::fprintf(stderr, "ringalign: --log-file: %s\n", qPrintable(problem));
+            return 3;
+        }
+    }
 
     if (!launch.screenshotPath.empty()) {
         MainWindow window;

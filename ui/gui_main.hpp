@@ -14,6 +14,7 @@ struct GuiLaunch {
     double holdSeconds = 0;          // with alignFirst: > 0 holds instead, drifting as holdDrift says
     std::string holdDrift;
     std::vector<std::string> files;  // session files or journals, one window each
+    std::string logFile;             // the log file (rotating); empty: DATA/logs/ringalign.log
 };
 
 // Runs the window until it closes; the process exit code.

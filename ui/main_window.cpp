@@ -12,6 +12,7 @@
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFontDatabase>
+#include <QFontMetrics>
 #include <QFormLayout>
 #include <QGridLayout>
 #include <QGroupBox>
@@ -42,6 +43,7 @@
 #include "hold_charts.hpp"
 #include "laser.hpp"
 #include "metrics.hpp"
+#include "log_file.hpp"
 #include "plot_export.hpp"
 #include "plots.hpp"
 #include "sample_panel.hpp"
@@ -143,7 +145,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     logTitleRow->addWidget(trafficCheck_);
     logDock->setTitleBarWidget(logTitle);
     addDockWidget(Qt::BottomDockWidgetArea, logDock);
-    resizeDocks({logDock}, {90}, Qt::Vertical);
+    // at least eight lines, about ten to start: a run's stages and a fault's context fit without scrolling
+    const int logLineHeight = QFontMetrics(logPane_->font()).lineSpacing();
+    logPane_->setMinimumHeight(logLineHeight * 8 + 12);
+    resizeDocks({logDock}, {logLineHeight * 10 + 12}, Qt::Vertical);
 
     buildMenus();
     loadSettings();
@@ -151,6 +156,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     setState("Disconnected", "#777777");
     updateControls();
     logLine("RingAlign ready. Pick a die on the demo wafer or a hardware port, then Connect.");
+    const QString logProblem = openDefaultLogFile();
+    if (logProblem.isEmpty())
+        logLine(QString("Log file: %1").arg(logFilePath()));
+    else
+        logLine(QString("no log file: %1").arg(logProblem));
     // A journal left behind is a run that was cut off (crash, power loss): say where it is.
     const QDir runs(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) + "/runs");
     for (const QFileInfo& journal : runs.entryInfoList({"*.journal"}, QDir::Files, QDir::Time))
@@ -463,6 +473,7 @@ void MainWindow::buildMenus() {
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
+    buildRunMenus();
     buildPlotsMenu();
     QMenu* help = menuBar()->addMenu("&Help");
     help->addAction("&About RingAlign", this, [this] {
@@ -785,14 +796,19 @@ void MainWindow::updateControls() {
 }
 
 void MainWindow::logLine(const QString& line) {
-    logPane_->appendPlainText(QDateTime::currentDateTime().toString("HH:mm:ss.zzz  ") + line);
+    const QDateTime now = QDateTime::currentDateTime();
+    logPane_->appendPlainText(now.toString("HH:mm:ss.zzz  ") + line);
+    writeLogFile(now.toString("yyyy-MM-dd HH:mm:ss.zzz  ") + line);  // the file outlives the day: with the date
 }
 
 void MainWindow::onTraffic(const QStringList& lines) {
     // One append per batch: a run's thousands of round trips never flood the event loop.
     ++trafficBatches_;
     trafficLines_ += lines.size();
-    if (trafficCheck_->isChecked()) logPane_->appendPlainText(lines.join('\n'));
+    if (!trafficCheck_->isChecked()) return;
+    const QString text = lines.join('\n');
+    logPane_->appendPlainText(text);
+    writeLogFile(text);
 }
 
 void MainWindow::showError(const QString& what) {

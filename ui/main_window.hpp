@@ -120,6 +120,8 @@ private:
     QWidget* buildPlots();
     void buildMenus();
     void buildPlotsMenu();
+    void buildRunMenus();          // window_actions.cpp: Station and Alignment menus with shortcuts
+    QString openDefaultLogFile();  // window_actions.cpp: "" or why not
     // The four plots and their figure names (spectrum, detuning-map, heaters, convergence).
     QVector<std::pair<QwtPlot*, QString>> figures() const;
     PlotNavigator* plotNavigator(QwtPlot* plot) const;

@@ -1,5 +1,6 @@
 #include "wafer_map.hpp"
 
+#include <QKeyEvent>
 #include <QMouseEvent>
 #include <QPainter>
 #include <QPainterPath>
@@ -21,8 +22,9 @@ constexpr std::array<NamedDie, 4> kDies{{{"A", 2, 2}, {"B", 6, 3}, {"C", 4, 5}, 
 
 WaferMap::WaferMap(QWidget* parent) : QWidget(parent) {
     setObjectName("waferMap");
-    setToolTip("Demo wafer: click die A, B, C or D");
+    setToolTip("Demo wafer: click die A, B, C or D (or Tab here, arrows to choose, Enter to connect)");
     setCursor(Qt::PointingHandCursor);
+    setFocusPolicy(Qt::StrongFocus);
 }
 
 void WaferMap::selectDie(const QString& die) {
@@ -95,7 +97,36 @@ void WaferMap::paintEvent(QPaintEvent*) {
         painter.setPen(selected ? Qt::white : QColor(20, 30, 50));
         painter.drawText(r, Qt::AlignCenter, d.name);
     }
+    if (hasFocus()) {  // where the keyboard is: a dotted frame around the wafer
+        painter.setPen(QPen(palette().color(QPalette::Highlight), 1, Qt::DotLine));
+        painter.setBrush(Qt::NoBrush);
+        painter.drawRect(QRectF(rect()).adjusted(1, 1, -1, -1));
+    }
     if (!isEnabled()) painter.fillRect(rect(), QColor(255, 255, 255, 120));
+}
+
+void WaferMap::keyPressEvent(QKeyEvent* event) {
+    int index = 0;
+    for (size_t i = 0; i < kDies.size(); ++i)
+        if (selected_ == kDies[i].name) index = static_cast<int>(i);
+    const int count = static_cast<int>(kDies.size());
+    switch (event->key()) {
+    case Qt::Key_Left:
+    case Qt::Key_Up:
+        selectDie(kDies[(index + count - 1) % count].name);
+        return;
+    case Qt::Key_Right:
+    case Qt::Key_Down:
+        selectDie(kDies[(index + 1) % count].name);
+        return;
+    case Qt::Key_Return:
+    case Qt::Key_Enter:
+    case Qt::Key_Space:
+        emit dieClicked(selected_);
+        return;
+    default:
+        QWidget::keyPressEvent(event);
+    }
 }
 
 void WaferMap::mousePressEvent(QMouseEvent* event) {

@@ -23,6 +23,8 @@ signals:
 protected:
     void paintEvent(QPaintEvent* event) override;
     void mousePressEvent(QMouseEvent* event) override;
+    // Arrows choose a die, Enter or Space picks it (as a click does).
+    void keyPressEvent(QKeyEvent* event) override;
 
 private:
     QRectF waferRect() const;

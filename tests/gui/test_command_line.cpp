@@ -66,6 +66,22 @@ private slots:
         QVERIFY2(r.err.contains("no-such-session.json"), qPrintable(r.err));
         QVERIFY(!QFile::exists(dir.filePath("x.png")));
     }
+
+    void aLogFileThatCannotBeOpenedIsExitThree() {
+        QTemporaryDir dir;
+        QFile blocker(dir.filePath("not-a-folder"));
+        QVERIFY(blocker.open(QIODevice::WriteOnly));
+        blocker.close();
+        const Outcome r = run({"--log-file", dir.filePath("not-a-folder/ringalign.log"), "--screenshot", dir.filePath("x.png")});
+        QCOMPARE(r.exitCode, 3);
+        QVERIFY2(r.err.contains("--log-file") && r.err.contains("not-a-folder/ringalign.log"), qPrintable(r.err));
+        // a log file that can be opened gets the window's lines
+        const QString log = dir.filePath("logs/run.log");
+        QCOMPARE(run({"--log-file", log, "--screenshot", dir.filePath("y.png")}).exitCode, 0);
+        QFile file(log);
+        QVERIFY(file.open(QIODevice::ReadOnly));
+        QVERIFY(file.readAll().contains("RingAlign ready"));
+    }
 };
 
 QTEST_GUILESS_MAIN(CommandLineTest)
