@@ -22,6 +22,7 @@ struct HoldCliOptions : StationOptions {
     CLI::Option* secondsOption = nullptr;
     double maxReadsPerSecond = 1000;
     std::string sessionPath;
+    SessionLabels labels;
     bool json = false;
 };
 
@@ -67,6 +68,7 @@ Command addHoldCommand(CLI::App& root) {
         ->capture_default_str();
     c->add_option("--session", o->sessionPath, "Session file to write (every read journaled to FILE.journal)")
         ->type_name("FILE");
+    addSessionLabelOptions(*c, o->labels);
     c->add_flag("--json", o->json, "Print the result as one JSON object");
     o->addTo(*c, "Simulated station", "Hardware station");
     o->simFlag->description("Hold a simulated chip");
@@ -81,6 +83,7 @@ Command addHoldCommand(CLI::App& root) {
                     options.targetNm = o->targetNm;
                     options.hold.maxReadsPerSecond = o->maxReadsPerSecond;
                     options.sessionPath = o->sessionPath;
+                    options.labels = o->labels;
                     options.seconds = o->sim || o->secondsOption->count() ? o->seconds : 0;
                     if (!o->startSession.empty()) {
                         const SessionSettings s = sessionSettings(o->startSession, station->ringCount());

@@ -7,7 +7,7 @@
 #include "chip.hpp"
 #include "error.hpp"
 #include "session.hpp"
-#include "version.hpp"
+#include "session_station.hpp"
 
 namespace ringalign {
 
@@ -97,20 +97,9 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
     const SimulatedChip* sim = station.simulatedChip();
     if (sim) run.chip = json::parse(chipToJson(sim->spec()));
 
-    Session header;
-    header.createdUtc = utcTimestampNow();
-    header.labels = o.labels;
-    header.softwareVersion = softwareVersion();
-    header.station = run.station;
-    const StationIdentity identity = station.identity();
-    header.boardFirmware = identity.boardFirmware;
-    header.laserIdn = identity.laserIdn;
-    header.dropUnit = header.thruUnit = station.readingUnit();
-    header.profile = o.profile;
-    if (const DetectorChain* chain = station.detectorChain()) header.calibration = detectorToJson(*chain);
+    Session header = sessionHeaderFor(station, o.labels, o.profile);
     header.method = run.method;
     header.targetNm = o.targetNm;
-    header.chip = run.chip;
     header.parameters = alignmentParametersJson(o.alignment);
     std::unique_ptr<SessionJournal> journal;
     if (!o.sessionPath.empty())

@@ -9,6 +9,7 @@
 #include "chip_station.hpp"
 #include "error.hpp"
 #include "session.hpp"
+#include "session_station.hpp"
 
 namespace ringalign {
 
@@ -127,12 +128,9 @@ HoldRun runHold(Station& station, const HoldRunOptions& o) {
     if (sim) run.chip = json::parse(chipToJson(sim->spec()));
     ChipStation* chipStation = dynamic_cast<ChipStation*>(&station);
 
-    Session header;
-    header.createdUtc = utcTimestampNow();
-    header.station = run.station;
+    Session header = sessionHeaderFor(station, o.labels, o.profile);
     header.method = "hold";
     header.targetNm = o.targetNm;
-    header.chip = run.chip;
     header.parameters = holdParametersJson(o);
     std::unique_ptr<SessionJournal> journal;
     if (!o.sessionPath.empty())

@@ -13,6 +13,7 @@
 
 #include "alignment.hpp"
 #include "hold.hpp"
+#include "session.hpp"  // SessionLabels
 #include "station.hpp"
 
 namespace ringalign {
@@ -28,6 +29,8 @@ struct HoldRunOptions {
     std::function<bool()> stopRequested;  // SIGINT, Abort: ends the hold cleanly
     std::string sessionPath;             // empty: no session file
     std::function<void()> lockEnded;     // right when the lock has stopped (before the session is written)
+    SessionLabels labels;                // recorded in the session: sample, operator, notes
+    nlohmann::json profile;              // the station profile in use, recorded; null: none
     // After every read (GUI): stage, codes, reading, seconds since the start.
     std::function<void(const std::string&, const std::vector<double>&, const Reading&, double)> progress;
 };
