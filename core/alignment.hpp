@@ -114,6 +114,9 @@ struct FastOptions {
         // Exact readings: at most this fraction of each ring's half-width at
         // half drop (as its drop fit measured it), so narrow designs get narrow probes.
         double probeFractionOfHalfWidth = 0.02;
+        // Noisy readings: at most this fraction, so that a narrow ring's
+        // probes stay on its peak, where the quadratic model holds.
+        double noisyProbeFractionOfHalfWidth = 0.5;
         double maxStepRad = 0.6;  // largest Newton move of any ring, in phase
     } joint;
 

@@ -24,7 +24,10 @@ double FastRun::dropStep(int ring, bool wide) {
         const int m = std::max(3, opt_.cycles.firstCycleSamplesKnownSlope);
         for (int k = 1; k < m; ++k) settings.push_back(codeForDrive(driveAtOffset(ring, kTwoPi * k / m)));
     } else {
-        const double offset = power_ ? opt_.cycles.probeOffsetUnknownSlopeRad : opt_.cycles.probeOffsetKnownSlopeRad;
+        double offset = power_ ? opt_.cycles.probeOffsetUnknownSlopeRad : opt_.cycles.probeOffsetKnownSlopeRad;
+        // noisy readings: probes near half drop either side, where a narrow
+        // ring's line still stands out of the noise (its last fit's width)
+        if (power_ && halfWidthRad_[ring] > 0) offset = std::min(offset, halfWidthRad_[ring]);
         for (double sign : {-1.0, 1.0}) {
             double c = codeForDrive(driveAtOffset(ring, sign * offset));
             // on the integer grid a probe must be at least one code away

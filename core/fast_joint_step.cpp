@@ -94,9 +94,9 @@ std::vector<Eigen::VectorXd> probeOffsets(const std::vector<double>& h, bool pai
 // small on any design.
 std::vector<double> FastRun::jointProbesRad() const {
     std::vector<double> h(rings_, power_ ? opt_.joint.probeUnknownSlopeRad : opt_.joint.probeKnownSlopeRad);
-    if (!power_)
-        for (int i = 0; i < rings_; ++i)
-            if (halfWidthRad_[i] > 0) h[i] = std::min(h[i], opt_.joint.probeFractionOfHalfWidth * halfWidthRad_[i]);
+    const double fraction = power_ ? opt_.joint.noisyProbeFractionOfHalfWidth : opt_.joint.probeFractionOfHalfWidth;
+    for (int i = 0; i < rings_; ++i)
+        if (halfWidthRad_[i] > 0) h[i] = std::min(h[i], fraction * halfWidthRad_[i]);
     return h;
 }
 

@@ -43,6 +43,8 @@ void validateJoint(const FastOptions::JointStep& j) {
             "joint cycles before the stage must be zero or positive");
     require(j.maxSteps >= 0 && j.retries >= 0, "joint.maxSteps and joint.retries must be zero or positive");
     require(j.probeKnownSlopeRad > 0 && j.probeUnknownSlopeRad > 0, "joint probe offsets must be positive");
+    require(j.probeFractionOfHalfWidth > 0 && j.noisyProbeFractionOfHalfWidth > 0,
+            "joint probe fractions of the half-width must be positive");
     require(j.maxStepRad > 0, "joint.maxStepRad must be positive");
 }
 

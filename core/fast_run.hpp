@@ -192,6 +192,7 @@ private:
     std::vector<double> slopeRad_;  // phase per unit drive, per ring
     std::vector<double> throughSign_;  // per ring: +1 its resonance is a through dip, -1 a bump
     double fineSetting_ = 0;           // fineFeature's result
+    double sweptNeighbourSetting_ = 0; // the ring before's setting during the last sweep segment
     // neighbour heater crosstalk, as a ring's drive per neighbour's drive
     // (ThroughPass::neighbourCrosstalkGuess)
     double crosstalkEstimate_ = 0;

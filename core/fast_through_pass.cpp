@@ -77,19 +77,34 @@ double FastRun::compensatedNeighbour(int ring, double setting) const {
     return integer_ ? std::round(codeForDrive(neighbour)) : codeForDrive(neighbour);
 }
 
+// On-board sweeps step evenly in code, and drive grows as code^2: the sweep
+// goes in segments, each with the code step that makes one drive spacing at
+// its start, up to where that step would be 30 % larger than needed
+// (a few round trips per sweep instead of one per reading). During each
+// segment the ring before holds its compensated setting for the segment's middle.
 FastRun::Samples FastRun::sweepDrive(int ring, double fromDrive, double toDrive, int count, int top) {
     const std::vector<double> lineCentre = codes_;
     Samples samples;
-    for (int k = 0; k < count; ++k) {
-        const double s = fromDrive + (toDrive - fromDrive) * k / std::max(1, count - 1);
-        std::vector<double> request = codes_;
-        request[ring] = std::clamp(std::round(codeForDrive(s)), 0.0, static_cast<double>(top));
-        if (samples.has(request[ring])) continue;
-        if (ring > 0) request[ring - 1] = compensatedNeighbour(ring, request[ring]);
-        std::vector<double> applied;
-        const Reading r = readAt(request, &applied);
-        if (samples.has(applied[ring])) continue;
-        samples.add(applied[ring], drive(applied[ring]), r);
+    const double spacing = (toDrive - fromDrive) / std::max(1, count - 1);
+    const int last = static_cast<int>(std::clamp(std::round(codeForDrive(toDrive)), 0.0, static_cast<double>(top)));
+    auto stepAt = [&](int code) {
+        return std::max(1, static_cast<int>(std::floor(codeForDrive(std::min(1.0, drive(code) + spacing)) - code)));
+    };
+    int code = static_cast<int>(std::clamp(std::round(codeForDrive(fromDrive)), 0.0, static_cast<double>(top)));
+    while (code <= last) {
+        const int step = stepAt(code);
+        // and no wider than a sixth of the range, so the ring before stays
+        // within crosstalk times a twelfth of the range of its compensation
+        const int spanEnd = static_cast<int>(std::floor(codeForDrive(std::min(1.0, drive(code) + 1.0 / 6))));
+        const int reach = std::max(code + step, std::min(spanEnd, static_cast<int>(std::floor(1.3 * code))));
+        const int end = code + std::max(0, (std::min(reach, last) - code) / step) * step;
+        codes_ = lineCentre;
+        if (ring > 0) codes_[ring - 1] = sweptNeighbourSetting_ = compensatedNeighbour(ring, 0.5 * (code + end));
+        const Samples segment = sweepLine(ring, code, end, step);
+        for (size_t k = 0; k < segment.code.size(); ++k)
+            if (!samples.has(segment.code[k])) samples.add(segment.code[k], segment.drive[k], segment.reading[k]);
+        if (end >= last) break;
+        code = end + stepAt(end);
     }
     codes_ = lineCentre;
     haveCurrent_ = false;
@@ -195,7 +210,8 @@ void FastRun::throughDipStep(int ring) {
     throughSign_[ring] = dips.sign;
     const Samples fine = fineFeature(ring, drive(chosen), top);
     const double setting = fine.code.empty() ? chosen : fineSetting_;
-    if (ring > 0) codes_[ring - 1] = compensatedNeighbour(ring, setting);
+    // the ring before stays where the fine sweep (one segment) held it, so its readings stand
+    if (ring > 0) codes_[ring - 1] = sweptNeighbourSetting_;
     moveRing(ring, setting, fine);
 }
 
