@@ -142,17 +142,15 @@ std::string parseReadRow(const json& row, SessionRead& r) {
 
 const json kReadColumns = json::array({"stage", "time_s", "drop", "thru", "codes..."});
 
-// Every field but the reads, in the order they are written (readers do not care;
-// people reading the file do).
-std::vector<std::pair<const char*, json>> headerFields(const Session& s, const char* format) {
+// What the session says about what was measured: the header's fields that
+// the exports carry as metadata too (sessionMetadata).
+std::vector<std::pair<std::string, json>> measurementFields(const Session& s) {
     return {
-        {"format", format},
-        {"schema_version", s.schemaVersion},
-        {"created_utc", s.createdUtc},
-        {"sample_id", s.labels.sampleId},
+        {"sample_id", s.labels.sampleId},  // first: what a CSV reader sees at the top
         {"operator", s.labels.operatorName},
         {"notes", s.labels.notes},
         {"software_version", s.softwareVersion},
+        {"created_utc", s.createdUtc},
         {"station", s.station},
         {"board_firmware", s.boardFirmware},
         {"laser_idn", s.laserIdn},
@@ -162,6 +160,15 @@ std::vector<std::pair<const char*, json>> headerFields(const Session& s, const c
         {"thru_unit", s.thruUnit},
         {"profile", s.profile},
         {"calibration", s.calibration},
+    };
+}
+
+// Every field but the reads, in the order they are written (readers do not care;
+// people reading the file do).
+std::vector<std::pair<std::string, json>> headerFields(const Session& s, const char* format) {
+    std::vector<std::pair<std::string, json>> fields = {{"format", format}, {"schema_version", s.schemaVersion}};
+    for (auto& field : measurementFields(s)) fields.push_back(std::move(field));
+    std::vector<std::pair<std::string, json>> rest = {
         {"parameters", s.parameters},
         {"result", s.result},
         {"metrics_before", metricsJson(s.metricsBefore)},
@@ -171,9 +178,11 @@ std::vector<std::pair<const char*, json>> headerFields(const Session& s, const c
         {"spectrum_after", spectrumJson(s.spectrumAfter)},
         {"read_columns", kReadColumns},
     };
+    for (auto& field : rest) fields.push_back(std::move(field));
+    return fields;
 }
 
-std::string quoted(const char* key) { return json(key).dump(); }
+std::string quoted(const std::string& key) { return json(key).dump(); }
 
 // The header line of a journal: one compact object, "format" first.
 std::string journalHeaderLine(const Session& s) {
@@ -505,23 +514,9 @@ void SessionJournal::finish(const Session& complete) {
 }
 
 std::vector<std::pair<std::string, json>> sessionMetadata(const Session& s) {
-    return {
-        {"sample_id", s.labels.sampleId},
-        {"operator", s.labels.operatorName},
-        {"notes", s.labels.notes},
-        {"software_version", s.softwareVersion},
-        {"created_utc", s.createdUtc},
-        {"station", s.station},
-        {"board_firmware", s.boardFirmware},
-        {"laser_idn", s.laserIdn},
-        {"method", s.method},
-        {"target_nm", numberOrNull(s.targetNm)},
-        {"drop_unit", s.dropUnit},
-        {"thru_unit", s.thruUnit},
-        {"profile", s.profile},
-        {"calibration", s.calibration},
-        {"complete", s.complete},
-    };
+    std::vector<std::pair<std::string, json>> fields = measurementFields(s);
+    fields.emplace_back("complete", s.complete);
+    return fields;
 }
 
 std::vector<std::string> sessionCsvComments(const Session& s) {
