@@ -33,6 +33,7 @@ struct HoldOutcome {
     QString summary;               // one line for the status and the log
     QString error;
     double abortLatencyMs = -1;    // Abort to the lock's last read, when aborted
+    std::vector<double> voltagesV; // the heaters the hold left
 };
 
 }  // namespace ringalign::ui

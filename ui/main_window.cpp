@@ -40,6 +40,7 @@
 #include "filter_design.hpp"
 #include "hardware_station.hpp"
 #include "heater_question.hpp"
+#include "heater_panel.hpp"
 #include "hold_charts.hpp"
 #include "laser.hpp"
 #include "metrics.hpp"
@@ -81,6 +82,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     qRegisterMetaType<RunOutcome>();
     qRegisterMetaType<HoldTrace>();
     qRegisterMetaType<HoldOutcome>();
+    qRegisterMetaType<HeaterSetting>();
     qRegisterMetaType<Spectrum>();
     qRegisterMetaType<std::vector<double>>();
     initRingAlignResources();
@@ -121,6 +123,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     controlsDock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
     controlsDock->setWidget(buildControls());
     addDockWidget(Qt::LeftDockWidgetArea, controlsDock);
+    buildHeaterDock();
 
     logPane_ = new QPlainTextEdit;
     logPane_->setObjectName("logPane");
@@ -791,6 +794,7 @@ void MainWindow::updateControls() {
     measureButton_->setEnabled(idle && station_.connected);
     abortButton_->setEnabled(running_ || measuring_);
     holdButton_->setEnabled(idle && station_.connected);
+    heaterPanel_->setEnabled(idle && station_.connected);  // never while a run or hold drives them
     targetSpin_->setEnabled(!running_);
     methodCombo_->setEnabled(!running_);
 }
@@ -829,7 +833,17 @@ void MainWindow::onConnected(const StationInfo& info) {
     setState(QString("Connected: %1").arg(info.description), "#2e7d32");
     setWindowTitle(QString("RingAlign — %1").arg(info.description));
     heaterPlot_->setRange(info.ringCount, info.voltageLimitV, info.vMaxV);  // the limit in force, as the station says
-    heaterPlot_->setVoltages(std::vector<double>(static_cast<size_t>(info.ringCount), 0.0));
+    if (!info.codes.empty()) codes_ = info.codes;  // a board keeps what it held
+    std::vector<double> volts;
+    for (double c : codes_) volts.push_back(c * info.vMaxV / info.codeMax);
+    shownVoltagesV_ = volts;
+    heaterPlot_->setVoltages(volts);
+    heaterPanel_->setStation(info.ringCount, info.codeMax, info.vMaxV, info.voltageLimitV);
+    heaterPanel_->showCodes(codes_);
+    if (!info.connectNote.isEmpty()) {
+        errorLabel_->setText(info.connectNote);
+        logLine(info.connectNote);
+    }
     if (!info.chip && info.vMaxV > 0) voltageLimitSpin_->setMaximum(info.vMaxV);  // this board's DAC full scale
     convergencePlot_->setReadingUnit(info.readingUnit);
     convergencePlot_->showPhaseError(info.chip.has_value());
@@ -862,6 +876,7 @@ void MainWindow::onDisconnected(const QString& reason) {
     busy_ = measuring_ = false;
     running_ = false;
     station_ = StationInfo{};
+    heaterPanel_->setStation(0, 0, 0, 0);
     setState(reason.isEmpty() ? "Disconnected" : "Disconnected: " + reason, "#777777");
     setWindowTitle("RingAlign");
     updateControls();
@@ -932,7 +947,10 @@ void MainWindow::onRunFinished(const RunOutcome& outcome) {
     sessionSaved_ = false;
     currentFile_.clear();
     showSession(outcome.session);
-    if (!outcome.voltagesV.empty()) heaterPlot_->setVoltages(outcome.voltagesV);
+    if (!outcome.voltagesV.empty()) {
+        heaterPlot_->setVoltages(outcome.voltagesV);
+        heaterPanel_->showVoltages(outcome.voltagesV);
+    }
     lastAbortLatencyMs_ = outcome.abortLatencyMs;
     if (outcome.aborted) {
         resultLabel_->setText("aborted; heaters safe (0 V)");

@@ -35,6 +35,7 @@ class DetuningMapPlot;
 class HeaterPlot;
 class ConvergencePlot;
 class HoldCharts;
+class HeaterPanel;
 class SamplePanel;
 class PlotNavigator;
 class StationWorker;
@@ -60,6 +61,11 @@ public:
     // Puts a session's heater codes on the connected station (its limits
     // enforced); false with the reason in the status when it cannot.
     bool applyCodesFromSession(const QString& path);
+    // Manual heater control (main_window_heaters.cpp): drives these codes
+    // through the worker, each clamped to the station's limit (said in the
+    // status and log); heatersApplied when the station has them.
+    void setHeaterCodes(const std::vector<double>& codes);
+    HeaterPanel* heaterPanel() const { return heaterPanel_; }
     // The heater voltages the window last showed after an apply or a hold.
     const std::vector<double>& shownHeaterVoltages() const { return shownVoltagesV_; }
     bool openSession(const QString& path);        // errors go to status + log
@@ -98,6 +104,7 @@ signals:
     void alignmentFinished(bool ok);
     void stationConnected(bool ok);
     void holdFinished(bool held);
+    void heatersApplied(bool ok);
     void spectrumShown();
 
 protected:
@@ -113,6 +120,9 @@ protected:
     // The worker's heater voltages (blocking; the worker is idle when asked).
     std::vector<double> heaterVoltagesNow();
     bool keepHeatersOnClose_ = false;
+    void buildHeaterDock();
+    void showHeaterSetting(const HeaterSetting& setting, const QString& what);
+    HeaterPanel* heaterPanel_ = nullptr;
     std::vector<double> shownVoltagesV_;
 
 private:

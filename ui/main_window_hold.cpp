@@ -11,6 +11,7 @@
 #include "drift.hpp"
 #include "error.hpp"
 #include "hold_charts.hpp"
+#include "heater_panel.hpp"
 #include "hold_run.hpp"
 #include "main_window.hpp"
 #include "plots.hpp"
@@ -90,24 +91,20 @@ bool MainWindow::applyCodesFromSession(const QString& path) {
     }
     try {
         const SessionSettings settings = sessionSettings(path.toStdString(), station_.ringCount);
-        std::vector<double> volts;
+        HeaterSetting applied;
         QString error;
         QMetaObject::invokeMethod(
             worker_,
             [&] {
                 try {
-                    volts = worker_->applyCodes(settings.codes);
+                    applied = worker_->applyCodes(settings.codes);
                 } catch (const std::exception& e) {
                     error = e.what();
                 }
             },
             Qt::BlockingQueuedConnection);
         if (!error.isEmpty()) throw InputError(error.toStdString());
-        shownVoltagesV_ = volts;
-        heaterPlot_->setVoltages(volts);
-        QStringList text;
-        for (double v : volts) text << QString::number(v, 'f', 3);
-        logLine(QString("Applied the codes of %1: heaters at %2 V (limits enforced)").arg(path, text.join(", ")));
+        showHeaterSetting(applied, QString("the codes of %1").arg(path));
         return true;
     } catch (const std::exception& e) {
         showError(QString("cannot apply codes: %1").arg(e.what()));
@@ -130,6 +127,8 @@ void MainWindow::onHoldProgress(const HoldTrace& trace) {
 void MainWindow::onHoldFinished(const HoldOutcome& outcome) {
     running_ = false;
     lastAbortLatencyMs_ = outcome.abortLatencyMs;
+    if (!outcome.voltagesV.empty()) shownVoltagesV_ = outcome.voltagesV;
+    heaterPanel_->showVoltages(shownVoltagesV_);
     if (!outcome.error.isEmpty()) showError(outcome.error);
     resultLabel_->setText(outcome.error.isEmpty() ? outcome.summary : "hold failed");
     if (station_.connected) setState(QString("Connected: %1 (heaters as the hold left them)").arg(station_.description), "#2e8b57");

@@ -24,6 +24,8 @@ struct StationInfo {
     double vMaxV = 0;                  // DAC full scale
     std::optional<ChipSpec> chip;      // simulators: the true chip, for phases and the detuning map
     QString readingUnit = "V";
+    std::vector<double> codes;         // the heaters at connect (a board keeps what it held)
+    QString connectNote;               // what connecting changed, e.g. codes clamped to the limit; "" none
 };
 
 // One read as the method made it.
@@ -54,9 +56,19 @@ struct RunOutcome {
     double abortLatencyMs = -1;        // abort request to heaters at 0 V (aborted runs)
 };
 
+// Heaters set by hand (or from a session): what was asked, what the station
+// applied (clamped to its limits), and which rings were clamped.
+struct HeaterSetting {
+    std::vector<double> askedCodes;
+    std::vector<double> codes;
+    std::vector<double> voltagesV;
+    std::vector<int> clampedRings;     // 0-based
+};
+
 }  // namespace ringalign::ui
 
 Q_DECLARE_METATYPE(ringalign::ui::StationInfo)
+Q_DECLARE_METATYPE(ringalign::ui::HeaterSetting)
 Q_DECLARE_METATYPE(ringalign::ui::RunSnapshot)
 Q_DECLARE_METATYPE(ringalign::ui::RunOutcome)
 Q_DECLARE_METATYPE(ringalign::Spectrum)

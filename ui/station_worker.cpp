@@ -93,13 +93,16 @@ StationInfo StationWorker::info() const {
     info.codeMax = station_->codeMax();
     info.voltageLimitV = station_->voltageLimitV();
     info.vMaxV = station_->voltageForCode(station_->codeMax());
+    info.codes = station_->codes();
+    info.connectNote = connectNote_;
     if (const SimulatedChip* chip = station_->simulatedChip()) info.chip = chip->spec();
     return info;
 }
 
 void StationWorker::attach(std::unique_ptr<Station> station, const QString& how) {
     releaseStation(QString());
-    station->safeState();
+    // No safe state here: a board keeps the codes it held (an aligned filter
+    // stays aligned over a reconnect); a new simulated chip starts at 0 V.
     {
         QMutexLocker lock(&stationMutex_);
         station_ = std::move(station);
@@ -169,7 +172,9 @@ void StationWorker::connectHardware(const QString& boardPort, const QString& las
         const QString how = QString("Connected to board %1 and %2 laser %3; heaters limited to %4 V")
                                 .arg(boardPort, laserModel, laserPort)
                                 .arg(station->voltageLimitV(), 0, 'f', 3);
+        connectNote_ = QString::fromStdString(station->connectNote());
         attach(std::move(station), how);
+        connectNote_.clear();
     } catch (const std::exception& e) {
         flushTraffic();  // what the device said before it went wrong
         emit failed(QString("cannot connect: %1").arg(e.what()));

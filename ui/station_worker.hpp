@@ -48,8 +48,10 @@ public slots:
     // The heater voltages now (call blocking while no run goes on).
     std::vector<double> heaterVoltages();
     // Sets these codes (clamped to the station's limits) and drives them now;
-    // the voltages applied. Throws InputError for the wrong number of codes.
-    std::vector<double> applyCodes(const std::vector<double>& codes);
+    // what was applied. Throws InputError for the wrong number of codes.
+    HeaterSetting applyCodes(const std::vector<double>& codes);
+    // applyCodes from the window's manual control: heatersSet, or failed.
+    void setHeaters(const std::vector<double>& codes);
     // sessionPath: where runAlignment journals the run while it goes on (a crash
     // loses nothing) and writes the finished session.
     // labels: what the session records about the run (sample, operator, notes).
@@ -68,6 +70,7 @@ signals:
     void spectrumMeasured(const ringalign::Spectrum& spectrum, const std::vector<double>& voltagesV);
     // A sweep as it comes in (at most ~30 a second): the points so far, of totalPoints.
     void spectrumProgress(const ringalign::Spectrum& partial, int totalPoints);
+    void heatersSet(const ringalign::ui::HeaterSetting& setting);
     void holdProgress(const ringalign::ui::HoldTrace& trace);
     void holdFinished(const ringalign::ui::HoldOutcome& outcome);
     void failed(const QString& what);  // connect or measure errors (runs report through runFinished)
@@ -91,6 +94,7 @@ private:
     // The filter's design as designed, for fast's model stage: the simulated
     // wafer's (paper5); none on hardware, whose design the window is not told.
     std::optional<FilterDesign> modelDesign_;
+    QString connectNote_;              // what the connect being attached changed (HardwareStation::connectNote)
     std::atomic<int> readPaceUs_{0};   // simulators: time one read takes, as on the board
     int snapshotIntervalMs_ = 33;
     // The run in progress (worker thread only).

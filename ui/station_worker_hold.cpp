@@ -11,12 +11,33 @@
 
 namespace ringalign::ui {
 
-std::vector<double> StationWorker::applyCodes(const std::vector<double>& codes) {
+HeaterSetting StationWorker::applyCodes(const std::vector<double>& codes) {
     QMutexLocker lock(&stationMutex_);
     if (!station_) throw InputError("not connected");
+    HeaterSetting s;
+    s.askedCodes = codes;
     station_->setCodes(codes);
     station_->applySettings();
-    return station_->voltagesV();
+    s.codes = station_->codes();
+    s.voltagesV = station_->voltagesV();
+    // Above the limit (or below 0): more than the station's own rounding away.
+    for (size_t i = 0; i < codes.size() && i < s.codes.size(); ++i)
+        if (std::abs(codes[i] - s.codes[i]) > 0.5) s.clampedRings.push_back(static_cast<int>(i));
+    return s;
+}
+
+void StationWorker::setHeaters(const std::vector<double>& codes) {
+    try {
+        const HeaterSetting s = applyCodes(codes);
+        flushTraffic();
+        emit heatersSet(s);
+    } catch (const DeviceError& e) {
+        flushTraffic();
+        emit failed(QString("cannot set the heaters: %1").arg(e.what()));
+        releaseStation("device fault");
+    } catch (const std::exception& e) {
+        emit failed(QString("cannot set the heaters: %1").arg(e.what()));
+    }
 }
 
 void StationWorker::hold(double targetNm, double seconds, const QString& drift, const QString& sessionPath) {
@@ -92,6 +113,10 @@ void StationWorker::hold(double targetNm, double seconds, const QString& drift, 
         outcome.error = e.what();
     }
     station.clearAbort();
+    try {
+        outcome.voltagesV = station.voltagesV();
+    } catch (const std::exception&) {
+    }
     const qint64 requested = abortRequestedAt_.load();
     if (outcome.aborted && requested >= 0 && lockEndedNs >= 0) {
         outcome.abortLatencyMs = (lockEndedNs - requested) / 1e6;
