@@ -3,6 +3,8 @@
 #include "cli_app.hpp"
 #include "hardware_station.hpp"
 
+#include <iostream>
+
 namespace ringalign::cli {
 
 void StationOptions::addTo(CLI::App& c, const std::string& simGroup, const std::string& hw) {
@@ -65,6 +67,7 @@ std::unique_ptr<Station> makeStation(const StationOptions& o, double targetNm) {
         devices::LaserOptions laserOptions;
         laserOptions.pollInterval = std::chrono::milliseconds(2);  // a stepped spectrum polls "settled?" often
         auto station = devices::HardwareStation::open(o.boardPort, o.laserPort, o.laserModel, h, {}, laserOptions);
+        if (!station->connectNote().empty()) std::cerr << "ringalign: " << station->connectNote() << "\n";
         station->setWavelengthNm(targetNm);
         return station;
     }

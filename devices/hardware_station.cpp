@@ -25,9 +25,22 @@ HardwareStation::HardwareStation(std::unique_ptr<BoardClient> board, std::unique
         const int byVoltage = static_cast<int>(std::floor(options_.voltageLimitV / info.dacFullScaleV * codeMax_ + 1e-9));
         limitCode_ = std::clamp(byVoltage, 0, limitCode_);
     }
-    codes_.assign(rings_, 0.0);
-    applied_.assign(info.channels, 0);
-    board_->setCodes(applied_);  // a known state: heaters off
+    // The board keeps its codes across a clean disconnect (an aligned filter
+    // stays aligned): read them and keep them, never above the limit.
+    applied_ = board_->codes();
+    std::string clamped;
+    for (int i = 0; i < info.channels; ++i) {
+        if (applied_[i] <= limitCode_) continue;
+        clamped += (clamped.empty() ? "" : ", ") + std::string("heater ") + std::to_string(i + 1) + " code " +
+                   std::to_string(applied_[i]) + " -> " + std::to_string(limitCode_);
+        applied_[i] = limitCode_;
+    }
+    if (!clamped.empty()) {
+        board_->setCodes(applied_);
+        connectNote_ = "board " + board_->port() + " held codes above the heater limit (" + formatted("%.3f", voltageLimitV()) +
+                       " V), clamped: " + clamped;
+    }
+    codes_.assign(applied_.begin(), applied_.begin() + rings_);
     if (options_.watchdogMs > 0) board_->setWatchdogMs(options_.watchdogMs);
     laser_->setPowerMw(options_.laserPowerMw);
     laser_->setOutput(true);

@@ -6,7 +6,8 @@
 // asks; sweepRing uses the board's on-board sweep (one round trip per sweep).
 // A new setting travels with the reading that follows it (SETREAD: one round
 // trip per reading); any other call, and the destructor, sends a pending
-// setting first (applyPending()).
+// setting first (applyPending()). Connecting keeps the codes the board holds
+// (clamped to the limit), so reconnecting to an aligned filter loses nothing.
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -104,6 +105,9 @@ public:
     void applySettings() override { applyPending(); }
     // Highest code any heater gets.
     int limitCode() const { return limitCode_; }
+    // What connecting changed on the board: "" when it kept every code it
+    // held, else which heaters were above the limit and were clamped to it.
+    const std::string& connectNote() const { return connectNote_; }
     BoardClient& board() { return *board_; }
     TunableLaser& laser() { return *laser_; }
 
@@ -127,6 +131,7 @@ private:
     std::vector<int> applied_;  // what the board holds (all channels)
     std::vector<int> pending_;  // set, not yet sent; empty: none
     double wavelengthNm_ = 0;
+    std::string connectNote_;
     std::optional<SweepPlan> configuredSweep_;
     SpectrumProgress spectrumProgress_;  // the laser holds it: the same plan again is not re-sent
 };

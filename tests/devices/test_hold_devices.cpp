@@ -3,6 +3,7 @@
 // journaled, and a session's codes put back on the board.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -10,6 +11,7 @@
 
 #include "emulator.hpp"
 #include "hardware_station.hpp"
+#include "alignment.hpp"
 #include "hold_run.hpp"
 #include "session.hpp"
 
@@ -121,4 +123,42 @@ TEST(HoldDevices, ApplyPutsASessionsCodesBackWithinTheLimit) {
         exitCode);
     EXPECT_EQ(exitCode, 2);
     std::remove(path.c_str());
+}
+
+TEST(HoldDevices, ReconnectingKeepsTheAlignedCodesWithinTheLimit) {
+    Emulator emulator(driftingDie("none"));
+    emulator.start();
+    std::vector<double> aligned;
+    {
+        auto station = openStation(emulator);
+        station->setWavelengthNm(1550.6);
+        const AlignmentResult result = align(*station, AlignmentOptions{});
+        ASSERT_TRUE(result.success);
+        aligned = station->codes();
+    }  // a clean disconnect: the board holds the codes, watchdog off
+    const std::vector<int> board = emulator.heaterCodes();
+    const std::vector<int> held(board.begin(), board.begin() + 5);
+    ASSERT_EQ(std::vector<double>(held.begin(), held.end()), aligned);
+    {
+        auto station = openStation(emulator);
+        EXPECT_EQ(station->codes(), aligned) << "connecting reads the board's codes and keeps them";
+        EXPECT_TRUE(station->connectNote().empty());
+        station->read();
+        const std::vector<int> after = emulator.heaterCodes();
+        EXPECT_EQ(std::vector<int>(after.begin(), after.begin() + 5), held);
+    }
+    // reconnecting with a lower limit clamps what is above it, and says so
+    const int top = *std::max_element(held.begin(), held.end());
+    ASSERT_GT(top, 1);
+    HardwareStationOptions s;
+    s.detector = emulator.chipSpec().detector;
+    s.voltageLimitV = (top - 1) * 3.0 / 255;
+    auto station = HardwareStation::open(emulator.boardPath(), emulator.laserPath(), "santec-tsl570", s);
+    EXPECT_EQ(station->limitCode(), top - 1);
+    EXPECT_NE(station->connectNote().find("clamped"), std::string::npos) << station->connectNote();
+    const std::vector<int> clamped = emulator.heaterCodes();
+    for (int i = 0; i < 5; ++i) {
+        EXPECT_EQ(station->codes()[i], std::min(held[i], top - 1));
+        EXPECT_EQ(clamped[i], std::min(held[i], top - 1)) << "the board never stays above the limit";
+    }
 }
