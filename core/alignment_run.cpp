@@ -61,16 +61,6 @@ json AlignmentRun::toJson() const {
 
 namespace {
 
-// The session layer reports write failures as InputError; to the caller they are file errors.
-template <class F>
-void sessionWrite(F&& write) {
-    try {
-        write();
-    } catch (const InputError& e) {
-        throw FileError(e.what());
-    }
-}
-
 Session sessionRecord(const Session& header, const AlignmentRun& run, const std::string& error) {
     Session s = header;
     s.result = run.toJson();
@@ -103,13 +93,13 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
     header.parameters = alignmentParametersJson(o.alignment);
     std::unique_ptr<SessionJournal> journal;
     if (!o.sessionPath.empty())
-        sessionWrite([&] { journal = std::make_unique<SessionJournal>(o.sessionPath, header); });
+        sessionFileWrite([&] { journal = std::make_unique<SessionJournal>(o.sessionPath, header); });
 
     const auto start = std::chrono::steady_clock::now();
     const long readsAtStart = station.readCount();
     station.setReadObserver([&](const std::string& stage, const std::vector<double>& codes, const Reading& reading) {
         const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        if (journal) sessionWrite([&] { journal->append({stage, codes, reading, t}); });
+        if (journal) sessionFileWrite([&] { journal->append({stage, codes, reading, t}); });
         if (o.progress) o.progress({stage, station.readCount() - readsAtStart, codes, reading, t});
     });
     struct ObserverReset {
@@ -128,7 +118,7 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
             // so that a run cut off mid-alignment still shows where it started
             header.spectrumBefore = run.spectrumBefore;
             header.metricsBefore = run.metricsBefore;
-            sessionWrite([&] { journal->updateHeader(header); });
+            sessionFileWrite([&] { journal->updateHeader(header); });
         }
         run.result = align(station, o.alignment);
         if (run.result.aborted) {
@@ -167,7 +157,7 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
     } else {
         run.success = finished;  // no spectrum after the run: nothing to judge the passband by
     }
-    if (journal) sessionWrite([&] { journal->finish(sessionRecord(header, run, "")); });
+    if (journal) sessionFileWrite([&] { journal->finish(sessionRecord(header, run, "")); });
     return run;
 }
 
