@@ -133,8 +133,9 @@ TEST(HoldDevices, ReconnectingKeepsTheAlignedCodesWithinTheLimit) {
         auto station = openStation(emulator);
         station->setWavelengthNm(1550.6);
         const AlignmentResult result = align(*station, AlignmentOptions{});
-        ASSERT_TRUE(result.success);
+        ASSERT_FALSE(result.aborted);
         aligned = station->codes();
+        ASSERT_LT(SimulatedChip(emulator.chipSpec()).dropShortfallDb(1550.6, aligned), 1.0) << "aligned";
     }  // a clean disconnect: the board holds the codes, watchdog off
     const std::vector<int> board = emulator.heaterCodes();
     const std::vector<int> held(board.begin(), board.begin() + 5);
