@@ -1,0 +1,324 @@
+#include "calibration_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Dense>
+
+#include "align_fast_detail.hpp"
+#include "filter_response.hpp"
+
+namespace ringalign::calibration_detail {
+
+ReadingNoise readingNoise(const std::vector<Reading>& repeats) {
+    ReadingNoise noise;
+    const double m = static_cast<double>(repeats.size());
+    if (repeats.size() < 2) return noise;
+    double sd = 0, st = 0;
+    for (const Reading& r : repeats) sd += r.drop, st += r.thru;
+    sd /= m, st /= m;
+    for (const Reading& r : repeats) {
+        noise.drop += (r.drop - sd) * (r.drop - sd);
+        noise.thru += (r.thru - st) * (r.thru - st);
+    }
+    noise.drop = std::sqrt(noise.drop / (m - 1));
+    noise.thru = std::sqrt(noise.thru / (m - 1));
+    return noise;
+}
+
+namespace {
+
+// The parameter vector: delta (N), log slope (N), crosstalk off the diagonal
+// (N (N - 1), row by row), log scale of each coupler (N + 1), log loss scale,
+// log drop gain, log through gain.
+struct Layout {
+    int n;
+    int delta() const { return 0; }
+    int slope() const { return n; }
+    int crosstalk() const { return 2 * n; }
+    int kappa() const { return 2 * n + n * (n - 1); }
+    int loss() const { return kappa() + n + 1; }
+    int gains() const { return loss() + 1; }
+    int size() const { return gains() + 2; }
+    int crosstalkIndex(int i, int j) const { return crosstalk() + i * (n - 1) + (j < i ? j : j - 1); }
+};
+
+class Model {
+public:
+    // The same model on the readings of ring `ring`'s sweeps only.
+    Model restrictedTo(int ring) const {
+        Model m = *this;
+        m.only_ = ring;
+        return m;
+    }
+    Model(const FitInput& in) : in_(in), lay_{in.design.ringCount()} {
+        const double maxDrop = std::max_element(in.observations.begin(), in.observations.end(),
+                                                [](const Observation& a, const Observation& b) {
+                                                    return a.reading.drop < b.reading.drop;
+                                                })->reading.drop;
+        const double maxThru = std::max_element(in.observations.begin(), in.observations.end(),
+                                                [](const Observation& a, const Observation& b) {
+                                                    return a.reading.thru < b.reading.thru;
+                                                })->reading.thru;
+        // a quantised, noiseless reading still has half a step of error: never weigh by zero
+        sigmaDrop_ = std::max(in.noise.drop, 1e-4 * maxDrop);
+        sigmaThru_ = std::max(in.noise.thru, 1e-4 * maxThru);
+    }
+    const Layout& layout() const { return lay_; }
+    int residualCount() const { return 2 * static_cast<int>(in_.observations.size()); }
+
+
+    // Weighted residuals; false when the parameters leave the physical range.
+    bool residuals(const Eigen::VectorXd& p, Eigen::VectorXd& r) const {
+        const int n = lay_.n;
+        FilterDesign d = in_.design;
+        for (int k = 0; k <= n; ++k) {
+            d.kappa[k] = in_.design.kappa[k] * std::exp(p[lay_.kappa() + k]);
+            if (!(d.kappa[k] > 1e-4 && d.kappa[k] < 0.9999)) return false;
+        }
+        d.lossDbPerCm = in_.design.lossDbPerCm * std::exp(p[lay_.loss()]);
+        if (!std::isfinite(d.lossDbPerCm)) return false;
+        const FilterResponse response(d);
+        std::vector<double> own(n), phase(n), c(n), s(n);
+        const double gDrop = std::exp(p[lay_.gains()]), gThru = std::exp(p[lay_.gains() + 1]);
+        r.resize(residualCount());
+        for (size_t k = 0; k < in_.observations.size(); ++k) {
+            const Observation& o = in_.observations[k];
+            if (only_ >= 0 && o.sweptRing != only_) {
+                r[2 * k] = r[2 * k + 1] = 0;
+                continue;
+            }
+            for (int j = 0; j < n; ++j) own[j] = std::exp(p[lay_.slope() + j]) * (o.drive[j] - in_.startDrive[j]);
+            for (int i = 0; i < n; ++i) {
+                double x = p[lay_.delta() + i] + own[i];
+                for (int j = 0; j < n; ++j)
+                    if (j != i) x += p[lay_.crosstalkIndex(i, j)] * own[j];
+                phase[i] = x;
+                c[i] = std::cos(x);
+                s[i] = std::sin(x);
+            }
+            std::complex<double> d0, n0;
+            response.denominator(c.data(), s.data(), d0, n0);
+            const double den = std::norm(d0);
+            r[2 * k] = (o.reading.drop - gDrop * response.dropNumerator() / den) / sigmaDrop_;
+            r[2 * k + 1] = (o.reading.thru - gThru * std::norm(n0) / den) / sigmaThru_;
+        }
+        return r.allFinite();
+    }
+
+    bool jacobian(const Eigen::VectorXd& p, const Eigen::VectorXd& r0, Eigen::MatrixXd& J) const {
+        J.resize(r0.size(), p.size());
+        Eigen::VectorXd q = p, r;
+        for (int k = 0; k < p.size(); ++k) {
+            const double h = 1e-6 * std::max(1.0, std::fabs(p[k]));
+            q[k] = p[k] + h;
+            if (!residuals(q, r)) {
+                q[k] = p[k] - h;
+                if (!residuals(q, r)) return false;
+                J.col(k) = (r0 - r) / h;
+            } else {
+                J.col(k) = (r - r0) / h;
+            }
+            q[k] = p[k];
+        }
+        return true;
+    }
+
+private:
+    const FitInput& in_;
+    Layout lay_;
+    double sigmaDrop_ = 1, sigmaThru_ = 1;
+    int only_ = -1;
+};
+
+struct LmResult {
+    Eigen::VectorXd p;
+    double cost = std::numeric_limits<double>::infinity();
+    Eigen::MatrixXd jtj;
+};
+
+// Levenberg-Marquardt on the free parameters (mask true), the others held.
+LmResult levenbergMarquardt(const Model& model, Eigen::VectorXd p, const std::vector<bool>& free, int iterations) {
+    LmResult out;
+    Eigen::VectorXd r;
+    if (!model.residuals(p, r)) return out;
+    double cost = r.squaredNorm(), lambda = 1e-3;
+    Eigen::MatrixXd J;
+    for (int it = 0; it < iterations; ++it) {
+        if (!model.jacobian(p, r, J)) break;
+        for (int k = 0; k < p.size(); ++k)
+            if (!free[k]) J.col(k).setZero();
+        Eigen::MatrixXd A = J.transpose() * J;
+        const Eigen::VectorXd g = J.transpose() * r;
+        bool improved = false;
+        for (int tries = 0; tries < 12; ++tries) {
+            Eigen::MatrixXd B = A;
+            for (int k = 0; k < p.size(); ++k) B(k, k) = free[k] ? A(k, k) * (1 + lambda) + 1e-12 : 1.0;
+            const Eigen::VectorXd step = B.ldlt().solve(-g);
+            Eigen::VectorXd q = p + step;
+            Eigen::VectorXd rq;
+            if (step.allFinite() && model.residuals(q, rq) && rq.squaredNorm() < cost) {
+                const double gain = cost - rq.squaredNorm();
+                p = q;
+                r = rq;
+                cost = rq.squaredNorm();
+                lambda = std::max(lambda / 3, 1e-9);
+                improved = true;
+                if (gain < 1e-10 * cost) it = iterations;  // converged
+                break;
+            }
+            lambda *= 4;
+        }
+        if (!improved) break;
+    }
+    out.p = p;
+    out.cost = cost;
+    if (model.jacobian(p, r, J)) {
+        for (int k = 0; k < p.size(); ++k)
+            if (!free[k]) J.col(k).setZero();
+        out.jtj = J.transpose() * J;
+    }
+    return out;
+}
+
+// Each heater's full-scale phase and the crosstalk on its neighbours from its
+// own sweeps, by a grid: the model's cost on those readings alone, every other
+// parameter at its start. The grid's spacing keeps the phase at the top of
+// the range within a tenth of a radian.
+void gridStart(const Model& model, Eigen::VectorXd& p, const FitInput& in) {
+    const Layout& lay = model.layout();
+    const int n = lay.n;
+    const int slopes = std::max(8, static_cast<int>(std::ceil((in.maxSlopeRad - in.minSlopeRad) / 0.1)));
+    const double maxCrosstalk = 0.6, crosstalkStep = 0.05;
+    const int xs = static_cast<int>(std::lround(maxCrosstalk / crosstalkStep)) + 1;
+    Eigen::VectorXd r;
+    for (int j = 0; j < n; ++j) {
+        const Model own = model.restrictedTo(j);
+        Eigen::VectorXd q = p, best = p;
+        double bestCost = std::numeric_limits<double>::infinity();
+        const int below = j > 0 ? xs : 1, above = j + 1 < n ? xs : 1;
+        for (int a = 0; a < below; ++a)
+            for (int b = 0; b < above; ++b) {
+                if (j > 0) q[lay.crosstalkIndex(j - 1, j)] = a * crosstalkStep;
+                if (j + 1 < n) q[lay.crosstalkIndex(j + 1, j)] = b * crosstalkStep;
+                for (int k = 0; k < slopes; ++k) {
+                    q[lay.slope() + j] = std::log(in.minSlopeRad + (in.maxSlopeRad - in.minSlopeRad) * k / (slopes - 1));
+                    if (!own.residuals(q, r)) continue;
+                    const double cost = r.squaredNorm();
+                    if (cost < bestCost) bestCost = cost, best = q;
+                }
+            }
+        p = best;
+    }
+}
+
+// Each heater's full-scale phase from its own sweeps: along it, the through
+// is a ratio of sinusoids and 1/drop a sinusoid of the ring's phase (exactly,
+// the neighbours' crosstalk aside). useDrop picks which.
+std::vector<double> slopesFromSweeps(const FitInput& in, bool useDrop) {
+    const int n = in.design.ringCount();
+    std::vector<double> slopes(n, 0.5 * (in.minSlopeRad + in.maxSlopeRad));
+    for (int j = 0; j < n; ++j) {
+        std::vector<double> drive, thru, drop;
+        for (const Observation& o : in.observations)
+            if (o.sweptRing == j) drive.push_back(o.drive[j]), thru.push_back(o.reading.thru), drop.push_back(o.reading.drop);
+        if (useDrop) {
+            const fast_detail::SlopedInverseSinusoid fit =
+                fast_detail::fitInverseSinusoidAndSlope(drive, drop, in.minSlopeRad, in.maxSlopeRad);
+            if (fit.fit.ok) slopes[j] = fit.slopeRad;
+        } else {
+            const fast_detail::SlopedSinusoidRatio fit =
+                fast_detail::fitSinusoidRatioAndSlope(drive, thru, in.minSlopeRad, in.maxSlopeRad);
+            if (fit.ratio.ok) slopes[j] = fit.slopeRad;
+        }
+    }
+    return slopes;
+}
+
+// From one start: first the phases, slopes, gains and nearest-neighbour
+// crosstalk with the couplings as designed, then everything.
+LmResult fitFrom(const Model& model, Eigen::VectorXd p) {
+    const Layout& lay = model.layout();
+    const int n = lay.n;
+    std::vector<bool> all(lay.size(), true), first(lay.size(), false);
+    for (int k = 0; k < 2 * n; ++k) first[k] = true;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            if (std::abs(i - j) == 1) first[lay.crosstalkIndex(i, j)] = true;
+    first[lay.gains()] = first[lay.gains() + 1] = true;
+    LmResult fit = levenbergMarquardt(model, p, first, 30);
+    if (!std::isfinite(fit.cost)) fit.p = p;
+    return levenbergMarquardt(model, fit.p, all, 200);
+}
+
+}  // namespace
+
+FitOutput fitCalibration(const FitInput& in) {
+    const Model model(in);
+    const Layout& lay = model.layout();
+    const int n = lay.n;
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(lay.size());
+    // gains: the highest readings against the design's aligned drop and a full through
+    double maxDrop = 0, maxThru = 0;
+    for (const Observation& o : in.observations) maxDrop = std::max(maxDrop, o.reading.drop), maxThru = std::max(maxThru, o.reading.thru);
+    p[lay.gains()] = std::log(std::max(maxDrop, 1e-12) / FilterResponse(in.design).alignedDropPower());
+    p[lay.gains() + 1] = std::log(std::max(maxThru, 1e-12));
+    auto withSlopes = [&](const std::vector<double>& slopes) {
+        Eigen::VectorXd q = p;
+        for (int j = 0; j < n; ++j) q[lay.slope() + j] = std::log(slopes[j]);
+        return q;
+    };
+    // several starts, the fit that explains the readings best wins
+    std::vector<Eigen::VectorXd> starts;
+    if (!in.slopeGuessRad.empty()) starts.push_back(withSlopes(in.slopeGuessRad));
+    starts.push_back(withSlopes(slopesFromSweeps(in, false)));
+    starts.push_back(withSlopes(slopesFromSweeps(in, true)));
+    Eigen::VectorXd grid = withSlopes(std::vector<double>(n, 0.5 * (in.minSlopeRad + in.maxSlopeRad)));
+    gridStart(model, grid, in);
+    starts.push_back(grid);
+    LmResult fit;
+    for (const Eigen::VectorXd& start : starts) {
+        LmResult f = fitFrom(model, start);
+        if (f.cost < fit.cost) fit = f;
+    }
+
+    FitOutput out;
+    out.slopeRad.resize(n);
+    out.slopeRelativeSigma.assign(n, std::numeric_limits<double>::quiet_NaN());
+    out.crosstalk = Eigen::MatrixXd::Identity(n, n);
+    out.crosstalkSigma = Eigen::MatrixXd::Zero(n, n);
+    if (!std::isfinite(fit.cost)) {
+        for (int j = 0; j < n; ++j) out.slopeRad[j] = std::exp(starts.front()[lay.slope() + j]);
+        return out;
+    }
+    const int dof = std::max(1, model.residualCount() - lay.size());
+    out.reducedChiSquare = fit.cost / dof;
+    out.converged = true;
+    // covariance, scaled up when the residuals exceed the measured noise
+    // on the columns scaled to unit diagonal, so parameters of different units
+    // condition alike; directions the readings do not constrain are dropped
+    const Eigen::VectorXd scale = fit.jtj.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+    const Eigen::MatrixXd normal = scale.asDiagonal() * fit.jtj * scale.asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(normal);
+    const double largest = eig.eigenvalues().maxCoeff();
+    Eigen::VectorXd inverse = eig.eigenvalues();
+    for (int k = 0; k < inverse.size(); ++k) inverse[k] = inverse[k] > 1e-10 * largest ? 1.0 / inverse[k] : 0.0;
+    const Eigen::MatrixXd cov = scale.asDiagonal() * eig.eigenvectors() * inverse.asDiagonal() *
+                                eig.eigenvectors().transpose() * scale.asDiagonal() *
+                                std::max(1.0, out.reducedChiSquare);
+    for (int j = 0; j < n; ++j) {
+        out.slopeRad[j] = std::exp(fit.p[lay.slope() + j]);
+        out.slopeRelativeSigma[j] = std::sqrt(std::max(0.0, cov(lay.slope() + j, lay.slope() + j)));
+    }
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            if (i != j) {
+                const int k = lay.crosstalkIndex(i, j);
+                out.crosstalk(i, j) = fit.p[k];
+                out.crosstalkSigma(i, j) = std::sqrt(std::max(0.0, cov(k, k)));
+            }
+    return out;
+}
+
+}  // namespace ringalign::calibration_detail

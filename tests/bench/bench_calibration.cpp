@@ -1,0 +1,84 @@
+// measureCalibration against the truth on simulated chips: per design and
+// crosstalk, over several seeds, the worst v2pi error (percent) and crosstalk
+// entry error, with the uncertainties the calibration gave and how many
+// entries lie beyond 3 sigma. Run by hand:
+//   build/tests/bench/bench_calibration [seeds=4] [first seed=101] [start: fast|truth]
+// truth: the heaters start exactly aligned (from the chip's own numbers), so
+// the figures are the calibration's alone; fast: aligned by `fast` first.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "alignment.hpp"
+#include "calibration.hpp"
+#include "chip_station.hpp"
+#include "random_design.hpp"
+#include "../unit/calibration_test_support.hpp"
+
+using namespace ringalign;
+using namespace ringalign::test;
+
+int main(int argc, char** argv) {
+    const int seeds = argc > 1 ? std::atoi(argv[1]) : 4;
+    const std::uint64_t firstSeed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 101;
+    const std::string startMode = argc > 3 ? argv[3] : "fast";
+    struct Case { std::string label; FilterDesign design; double nn; };
+    std::vector<Case> cases;
+    for (double nn : {-1.0, 0.0, 0.2, 0.5}) cases.push_back({"paper5", loadDesign("paper5"), nn});
+    cases.push_back({"tworing", loadDesign("tworing"), 0.3});
+    for (std::uint64_t s : {7ull, 8ull}) {
+        const RandomDesign d = randomDesign(s, 2, 6);
+        cases.push_back({d.design.name, d.design, -1.0});
+        cases.push_back({d.design.name, d.design, 0.3});
+    }
+    std::printf("%-12s %5s %4s | %9s %9s | %9s %9s | %6s %6s | %s\n", "design", "xt", "N", "v2pi err%", "max 1s %",
+                "xt err", "max 1s", ">3s", "reads", "aligned");
+    for (const Case& c : cases) {
+        double worstV = 0, worstX = 0, sigV = 0, sigX = 0;
+        int beyond = 0, entries = 0, alignedCount = 0;
+        long reads = 0;
+        int n = c.design.ringCount();
+        for (int s = 0; s < seeds; ++s) {
+            const std::uint64_t seed = firstSeed + s;
+            const ChipSpec chip = crosstalkChip(seed, c.design, c.nn);
+            const double lambda = c.design.lambda0Nm;
+            ChipStation station(chip, lambda, seed * 7 + 1);
+            CalibrationOptions o;
+            o.design = c.design;
+            o.fullScaleV = station.voltageForCode(station.codeMax());
+            if (startMode == "truth") {
+                station.setCodes(trulyAlignedCodes(chip, lambda));
+            } else {
+                alignFast(station, FastOptions{});
+            }
+            if (station.alignedWithin(0.5)) ++alignedCount;
+            const long before = station.readCount();
+            const Calibration cal = measureCalibration(station, o);
+            reads = std::max(reads, station.readCount() - before);
+            for (int i = 0; i < n; ++i) {
+                const double e = std::fabs(cal.v2piV[i] / chip.v2piV[i] - 1) * 100;
+                worstV = std::max(worstV, e);
+                sigV = std::max(sigV, cal.v2piUncertaintyV[i] / chip.v2piV[i] * 100);
+                ++entries;
+                if (std::fabs(cal.v2piV[i] - chip.v2piV[i]) > 3 * cal.v2piUncertaintyV[i]) ++beyond;
+                for (int j = 0; j < n; ++j) {
+                    if (i == j) continue;
+                    const double ex = std::fabs(cal.crosstalk(i, j) - chip.crosstalk(i, j));
+                    worstX = std::max(worstX, ex);
+                    sigX = std::max(sigX, cal.crosstalkUncertainty(i, j));
+                    ++entries;
+                    if (ex > 3 * cal.crosstalkUncertainty(i, j)) ++beyond;
+                }
+            }
+        }
+        std::printf("%-12s %5.2f %4d | %9.2f %9.2f | %9.4f %9.4f | %3d/%-3d %5ld | %d/%d\n", c.label.c_str(), c.nn, n,
+                    worstV, sigV, worstX, sigX, beyond, entries, reads, alignedCount, seeds);
+        std::fflush(stdout);
+    }
+    return 0;
+}

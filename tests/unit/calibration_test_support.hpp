@@ -1,0 +1,69 @@
+#pragma once
+// Chips with a chosen thermal crosstalk, and heater codes that align them
+// exactly (from the chip's own numbers): the calibration tests and benchmark
+// start from a known-aligned filter, so what they see is the calibration's error.
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "chip.hpp"
+
+namespace ringalign::test {
+
+// A random chip of the design with nearest-neighbour crosstalk `nn` (and a
+// tenth of it two rings over), heaters that still reach an FSR plus it.
+inline ChipSpec crosstalkChip(std::uint64_t seed, const FilterDesign& design, double nn) {
+    ChipSpec c = randomChip(seed, design);
+    if (nn < 0) return c;
+    const int n = c.ringCount();
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const int d = std::abs(i - j);
+            c.crosstalk(i, j) = d == 0 ? 1.0 : d == 1 ? nn : d == 2 ? 0.1 * nn : 0.0;
+        }
+    for (int i = 0; i < n; ++i) {
+        const double sum = c.crosstalk.row(i).sum();
+        c.v2piV[i] = c.vMax / std::sqrt(sum * 1.15);
+    }
+    c.validate();
+    return c;
+}
+
+// Codes putting every ring on resonance at the wavelength, from the chip's own numbers.
+inline std::vector<double> trulyAlignedCodes(const ChipSpec& chip, double wavelengthNm) {
+    const int n = chip.ringCount();
+    const SimulatedChip sim(chip);
+    const std::vector<double> zero(n, 0.0);
+    const std::vector<double> phases = sim.ringPhasesRad(wavelengthNm, zero);
+    Eigen::VectorXd a(n);
+    for (int i = 0; i < n; ++i) a[i] = phases[i];
+    const Eigen::MatrixXd inv = chip.crosstalk.inverse();
+    const double top = chip.voltageLimitV;
+    std::vector<double> best;
+    double bestCost = 1e300;
+    const int combos = static_cast<int>(std::pow(4, n));
+    for (int m = 0; m < combos && n <= 6; ++m) {
+        Eigen::VectorXd k(n);
+        int x = m;
+        for (int i = 0; i < n; ++i, x /= 4) k[i] = std::ceil(a[i] / (2 * M_PI)) - 1 + (x % 4) - 1;
+        // X h = 2 pi k - a  (phases = a + X h = 2 pi k)
+        const Eigen::VectorXd h = inv * (2 * M_PI * k - a);
+        std::vector<double> codes(n);
+        bool ok = true;
+        double cost = 0;
+        for (int j = 0; j < n && ok; ++j) {
+            if (h[j] < 0) { ok = false; break; }
+            const double v = chip.v2piV[j] * std::sqrt(h[j] / (2 * M_PI));
+            if (v > top) { ok = false; break; }
+            codes[j] = v / chip.vMax * chip.codeMax();
+            cost += v * v;
+        }
+        if (ok && cost < bestCost) bestCost = cost, best = codes;
+    }
+    for (double& c : best) c = std::round(c);
+    return best;
+}
+
+}  // namespace ringalign::test

@@ -1,0 +1,130 @@
+// The calibration type (JSON, conversions) and measureCalibration against
+// the truth of simulated chips with known crosstalk, none included, and its
+// uncertainties. Two-ring chips keep the tests fast; bench_calibration runs
+// the bigger designs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "calibration.hpp"
+#include "calibration_test_support.hpp"
+#include "chip_station.hpp"
+#include "error.hpp"
+
+using namespace ringalign;
+using namespace ringalign::test;
+
+namespace {
+
+struct Measured {
+    ChipSpec chip;
+    Calibration calibration;
+};
+
+Measured calibrate(std::uint64_t seed, double nearestCrosstalk, double noiseFraction = 0.001) {
+    const FilterDesign design = loadDesign("tworing");
+    ChipSpec chip = crosstalkChip(seed, design, nearestCrosstalk);
+    chip.detector.noiseFraction = noiseFraction;
+    ChipStation station(chip, design.lambda0Nm, seed + 17);
+    station.setCodes(trulyAlignedCodes(chip, design.lambda0Nm));
+    CalibrationOptions options;
+    options.design = design;
+    options.fullScaleV = station.voltageForCode(station.codeMax());
+    return {chip, measureCalibration(station, options)};
+}
+
+}  // namespace
+
+TEST(Calibration, JsonRoundTripAndUnknownCrosstalkIsNull) {
+    Calibration c;
+    c.v2piV = {2.1, 2.3};
+    c.v2piUncertaintyV = {0.01, 0.02};
+    c.crosstalk = Eigen::MatrixXd::Identity(2, 2);
+    c.crosstalk(0, 1) = 0.3;
+    c.crosstalkUncertainty = Eigen::MatrixXd::Constant(2, 2, 0.004);
+    c.reads = 120;
+    const Calibration back = calibrationFromJson(c.toJson(), "test");
+    EXPECT_EQ(back.v2piV, c.v2piV);
+    EXPECT_EQ(back.v2piUncertaintyV, c.v2piUncertaintyV);
+    EXPECT_DOUBLE_EQ(back.crosstalk(0, 1), 0.3);
+    EXPECT_EQ(back.reads, 120);
+
+    const Calibration slopesOnly = Calibration::fromFullScalePhase({4 * M_PI, 2 * M_PI}, 3.0);
+    EXPECT_NEAR(slopesOnly.v2piV[0], 3.0 / std::sqrt(2.0), 1e-12);
+    EXPECT_NEAR(slopesOnly.fullScalePhaseRad(3.0)[1], 2 * M_PI, 1e-12);
+    const nlohmann::json j = slopesOnly.toJson();
+    EXPECT_TRUE(j["crosstalk"].is_null());
+    EXPECT_TRUE(j["v2pi_uncertainty_v"].is_null());
+    EXPECT_FALSE(calibrationFromJson(j, "test").hasCrosstalk());
+    // an older hold session's slopes, with the station's full-scale voltage
+    const Calibration old = calibrationFromJson({{"full_scale_phase_rad", {4 * M_PI}}}, "old", 3.0);
+    EXPECT_NEAR(old.v2piV[0], 3.0 / std::sqrt(2.0), 1e-12);
+}
+
+TEST(Calibration, BadJsonNamesTheField) {
+    try {
+        calibrationFromJson({{"v2pi_v", {2.0, -1.0}}}, "session.json");
+        FAIL() << "accepted a negative v2pi";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("v2pi_v"), std::string::npos);
+    }
+    EXPECT_THROW(calibrationFromJson({{"v2pi_v", {2.0, 2.0}}, {"crosstalk", {{1.0, 0.2}}}}, "s"), InputError);
+}
+
+TEST(Calibration, ChipsWithoutCrosstalk) {
+    for (std::uint64_t seed : {3u, 4u}) {
+        const Measured m = calibrate(seed, 0.0);
+        const int n = m.chip.ringCount();
+        EXPECT_LE(m.calibration.reads, 80 * n);
+        for (int i = 0; i < n; ++i) {
+            EXPECT_NEAR(m.calibration.v2piV[i] / m.chip.v2piV[i], 1.0, 0.03) << "seed " << seed << " ring " << i;
+            for (int j = 0; j < n; ++j)
+                EXPECT_NEAR(m.calibration.crosstalk(i, j), m.chip.crosstalk(i, j), 0.01)
+                    << "seed " << seed << " entry " << i << "," << j;
+        }
+    }
+}
+
+TEST(Calibration, ChipsWithStrongCrosstalk) {
+    for (double nearest : {0.2, 0.5}) {
+        const Measured m = calibrate(5, nearest);
+        for (int i = 0; i < 2; ++i) {
+            EXPECT_NEAR(m.calibration.v2piV[i] / m.chip.v2piV[i], 1.0, 0.03) << "crosstalk " << nearest;
+            EXPECT_NEAR(m.calibration.crosstalk(i, 1 - i), nearest, 0.01) << "crosstalk " << nearest;
+        }
+    }
+}
+
+TEST(Calibration, TruthWithinThreeSigmaAndSigmaGrowsWithNoise) {
+    double quietSigma = 0, noisySigma = 0;
+    for (std::uint64_t seed : {11u, 12u, 13u}) {
+        const Measured quiet = calibrate(seed, 0.1, 0.001);
+        const Measured noisy = calibrate(seed, 0.1, 0.01);
+        for (const Measured* m : {&quiet, &noisy})
+            for (int i = 0; i < 2; ++i) {
+                const double sigma = m->calibration.v2piUncertaintyV[i];
+                EXPECT_GT(sigma, 0);
+                EXPECT_LE(std::fabs(m->calibration.v2piV[i] - m->chip.v2piV[i]), 3 * sigma + 1e-4)
+                    << "seed " << seed << " ring " << i;
+                const double sx = m->calibration.crosstalkUncertainty(i, 1 - i);
+                EXPECT_LE(std::fabs(m->calibration.crosstalk(i, 1 - i) - m->chip.crosstalk(i, 1 - i)), 3 * sx + 1e-4)
+                    << "seed " << seed << " entry " << i;
+            }
+        for (int i = 0; i < 2; ++i) {
+            quietSigma += quiet.calibration.v2piUncertaintyV[i];
+            noisySigma += noisy.calibration.v2piUncertaintyV[i];
+        }
+    }
+    EXPECT_GT(noisySigma, 3 * quietSigma);
+}
+
+TEST(Calibration, RefusesBadOptions) {
+    const FilterDesign design = loadDesign("tworing");
+    ChipStation station(randomChip(1, design), design.lambda0Nm);
+    CalibrationOptions options;
+    options.design = design;
+    EXPECT_THROW(measureCalibration(station, options), InputError);  // no full-scale voltage
+    options.fullScaleV = 3.0;
+    options.design = loadDesign("paper5");
+    EXPECT_THROW(measureCalibration(station, options), InputError);  // 5 rings for 2
+}
