@@ -168,7 +168,17 @@ void HoldLoop::calibrateRing(int i, const std::vector<double>& drive, const std:
         if (best < 0 || drop[k] > drop[best]) best = static_cast<int>(k);
     }
     const double top = *std::max_element(drop.begin(), drop.end());
-    if (best >= 0 && drop[best] > options_.aliasPeakFraction * top) {
+    if (std::getenv("HOLD_DEBUG"))
+        std::fprintf(stderr, "ring %d: home %g, alias %g (drop %g of top %g), fit ok %d slope %g\n", i + 1, home,
+                     best >= 0 ? drive[best] : -1.0, best >= 0 ? drop[best] : 0.0, top, fit.fit.ok, fit.slopeRad);
+    // A side lobe of the coupled filter can be a local maximum too: an alias
+    // must also agree with the fitted period, within the band a relock's
+    // measured jump is trusted in (0.8-1.25 of the period).
+    const bool agrees = best >= 0 && (!fit.fit.ok || [&] {
+        const double ratio = kTwoPi / std::fabs(drive[best] - home) / fit.slopeRad;
+        return ratio > 0.8 && ratio < 1.25;
+    }());
+    if (best >= 0 && agrees && drop[best] > options_.aliasPeakFraction * top) {
         slope_[i] = kTwoPi / std::fabs(drive[best] - home);
         periodKnown_[i] = true;
     } else if (fit.fit.ok && fit.slopeRad > 1.02 * minSlope && fit.slopeRad < 0.98 * maxSlope) {
@@ -220,6 +230,11 @@ double HoldLoop::fitRing(int i, double probeRad, double maxMoveRad) {
 
 double HoldLoop::ringProbeRad(int i) const { return phaseForLoss(ditherLoss(), halfWidthRad_[i]); }
 
+double HoldLoop::codeStepRad(int i) const {
+    const double c = std::max(codeFor(drive_[i]), 1.0);
+    return slope_[i] * (driveOf(c + 0.5) - driveOf(c - 0.5));
+}
+
 std::vector<double> HoldLoop::shiftedCommon(double phaseRad) const {
     std::vector<double> d = drive_;
     for (int i = 0; i < n_; ++i) d[i] += phaseRad / slope_[i];
@@ -244,10 +259,7 @@ void HoldLoop::measureCommonWidth() {
     // below its top, and no less than three codes of the steepest heater, so
     // that rounding each ring to its grid is small beside the shift.
     double steepest = 0;
-    for (int i = 0; i < n_; ++i) {
-        const double c = std::max(codeFor(drive_[i]), 1.0);
-        steepest = std::max(steepest, slope_[i] * (driveOf(c + 0.5) - driveOf(c - 0.5)));
-    }
+    for (int i = 0; i < n_; ++i) steepest = std::max(steepest, codeStepRad(i));
     const double target = edgeLoss(), narrowest = steepest;
     double w = std::max(narrowest, *std::min_element(halfWidthRad_.begin(), halfWidthRad_.end()) / 2);
     double lo = 0, hi = 0, loss = 0;

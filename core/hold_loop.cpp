@@ -58,6 +58,7 @@ void HoldLoop::lockCycle() {
     const std::vector<double> before = drive_;
     const double startS = clock_.nowS();
     const long readsAtStart = result_.reads;
+    jumped_.assign(n_, false);
     // the wavelength direction first: after a step it may take a few balances
     for (int k = 0; k < 4; ++k)
         if (std::fabs(centreCommon()) < commonWidthRad_ / 3) break;
@@ -67,38 +68,36 @@ void HoldLoop::lockCycle() {
         fitRing(i, ringProbeRad(i), halfWidthRad_[i]);
         keepInRange(i);
     }
-    // where each ring is heading (relocks since are a period, not a motion)
-    if (velocity_.empty()) velocity_.assign(n_, 0.0);
+    // Each ring's drift rate (drive per second; a relock's jump is a period,
+    // not a motion): smoothed over about ten cycles, so the code grid's
+    // one-code flips around the peak average out and the trend remains.
+    const double cycleS = clock_.nowS() - startS;
+    const long cycleReads = result_.reads - readsAtStart;
+    if (!(cycleS > 0) || cycleReads <= 0) return;
+    if (driftRate_.empty()) driftRate_.assign(n_, 0.0);
     double fastest = 0, finest = M_PI;
     for (int i = 0; i < n_; ++i) {
         const double moved = drive_[i] - before[i];
-        if (std::fabs(moved * slope_[i]) < M_PI) {
-            velocity_[i] = 0.9 * velocity_[i] + 0.1 * moved;
-            fastest = std::max(fastest, std::fabs(moved * slope_[i]));
-        }
-        finest = std::min(finest, ringProbeRad(i));
+        if (!jumped_[i] && std::fabs(moved * slope_[i]) < M_PI) driftRate_[i] += 0.1 * (moved / cycleS - driftRate_[i]);
+        fastest = std::max(fastest, std::fabs(driftRate_[i] * slope_[i]));
+        finest = std::min(finest, std::max(ringProbeRad(i), codeStepRad(i)));  // the probe as made: >= one code
     }
-    // Pace the reads so the rings move about half a dither per cycle: slow
+    // Pace the reads so the rings drift about half a probe per cycle: slow
     // drift, few reads (each probe costs a little drop); fast drift, up to the budget.
-    const double cycleS = clock_.nowS() - startS;
-    const long cycleReads = result_.reads - readsAtStart;
-    if (cycleS > 0 && cycleReads > 0) {
-        phaseRateRadPerS_ = 0.8 * phaseRateRadPerS_ + 0.2 * fastest / cycleS;
-        const double wanted = phaseRateRadPerS_ > 0 ? finest / 2 / phaseRateRadPerS_ / cycleReads : 1.0;
-        readIntervalS_ = std::min(wanted, options_.slowestReadIntervalS);
-    }
+    const double wanted = fastest > 0 ? finest / 2 / fastest / cycleReads : 1.0;
+    readIntervalS_ = std::min(wanted, options_.slowestReadIntervalS);
 }
 
 void HoldLoop::keepInRange(int i) {
     const double u = drive_[i];
     const double margin = options_.endMarginRad / slope_[i], period = kTwoPi / slope_[i];
     // (only with a measured period: a sweep for the alias is no quick move)
-    const bool heading = !velocity_.empty() && periodKnown_[i];
+    const bool heading = !driftRate_.empty() && periodKnown_[i];
     // Early, while the ring still follows: within the margin of an end and
     // heading there, when its alias lands clear of the other end. A relock
     // moves the neighbours by their crosstalk; they need room too.
-    if (heading && u < margin && velocity_[i] < 0 && u + period < driveLimit_ - margin) return relock(i, true);
-    if (heading && u > driveLimit_ - margin && velocity_[i] > 0 && u - period > margin) return relock(i, false);
+    if (heading && u < margin && driftRate_[i] < 0 && u + period < driveLimit_ - margin) return relock(i, true);
+    if (heading && u > driveLimit_ - margin && driftRate_[i] > 0 && u - period > margin) return relock(i, false);
     if (u >= 0 && u <= driveLimit_) return;
     // held at the end while that costs little; beyond, the alias a period away
     const double deficitRad = slope_[i] * (u < 0 ? -u : u - driveLimit_);
@@ -115,6 +114,12 @@ void HoldLoop::relock(int i, bool upward) {
 }
 
 bool HoldLoop::moveToAlias(int i, bool upward) {
+    // a jump and the fits after it are no drift: not taught to the rates
+    if (!jumped_.empty()) {
+        jumped_[i] = true;
+        for (int j : {i - 1, i + 1})
+            if (j >= 0 && j < n_) jumped_[j] = true;
+    }
     const double period = kTwoPi / slope_[i];
     const double from = drive_[i];
     const double to = from + (upward ? period : -period);
@@ -148,7 +153,13 @@ bool HoldLoop::moveToAlias(int i, bool upward) {
     const double measured = std::fabs(drive_[i] - from);
     const double lo = known ? 0.8 * period : 0.9 * kTwoPi / options_.maxFullScalePhaseRad;
     const double hi = known ? 1.25 * period : 1.1 * kTwoPi / options_.minFullScalePhaseRad;
-    if (measured > lo && measured < hi) {
+    if (known && !(measured > lo && measured < hi)) {
+        // The fits did not stay on the alias: the period was wrong (a side
+        // lobe of the calibration sweep taken for the alias). Jumping by it
+        // again would only bounce the ring between branches; the next relock
+        // of this ring sweeps for its alias and measures the period.
+        periodKnown_[i] = false;
+    } else if (measured > lo && measured < hi) {
         slope_[i] = kTwoPi / measured;
         periodKnown_[i] = true;
         for (int j : {i - 1, i + 1})

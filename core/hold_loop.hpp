@@ -31,7 +31,6 @@ private:
     std::vector<double> slope_;         // rad of phase per unit drive
     std::vector<bool> periodKnown_;     // measured (an alias peak seen), not just fitted
     std::vector<std::vector<double>> crosstalk_;  // [j][i]: ring j's phase per ring i's, learnt at relocks
-    std::vector<double> velocity_;      // each ring's drive change per cycle, smoothed
     std::vector<double> halfWidthRad_;  // each ring's loaded half-width at half drop, measured
     double commonWidthRad_ = 0;         // the edge probes' common-mode offset
     double commonGainRad_ = 0;          // rad of centre offset per unit of edge balance
@@ -41,7 +40,8 @@ private:
     long lowRun_ = 0, lowRunLimit_ = 0;
     double lockStartS_ = 0;
     double readIntervalS_ = 0;          // between paced reads: what the drift needs (>= the budget's)
-    double phaseRateRadPerS_ = 0;       // how fast the rings move, smoothed
+    std::vector<double> driftRate_;     // each ring's drift, drive per second, smoothed over the cycles
+    std::vector<bool> jumped_;          // relocked this cycle: its moves are no drift
 
     // One paced read at these codes; counts it and watches for a lost filter.
     double readCodes(const std::vector<double>& codes);
@@ -53,6 +53,7 @@ private:
     double ditherLoss() const;
     double edgeLoss() const;
     double ringProbeRad(int ring) const;
+    double codeStepRad(int ring) const;  // the phase of one code at the ring's lock point
     // Ring `ring` alone: three readings about probeRad apart, the exact
     // 1/drop sinusoid through them, the ring to its peak (at most maxMoveRad).
     // Returns the phase moved.

@@ -5,7 +5,7 @@
 // 1 K/s 30 s >= 99 % within 0.5 dB and >= 95 % within 0.2 dB; sine +-5 K,
 // 10 s period, 60 s >= 99 % within 0.2 dB; a 1 K step back within 10 N reads.
 //   bench_hold                  demo dies A-D and random chips (seeds 101-104)
-//   bench_hold trace DRIFT SECONDS [die|seed]   one hold, a line every 100 reads
+//   bench_hold trace DRIFT SECONDS [die|seed]   one hold, a line every 100 reads, then its relocks
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -85,11 +85,15 @@ int main(int argc, char** argv) {
         const double seconds = argc > 3 ? std::atof(argv[3]) : 10;
         const std::string which = argc > 4 ? argv[4] : "C";
         Chip chip{which, {}, 1550.6};
-        if (which.size() == 1)
-            chip.spec = demoDie(which);
-        else
+        if (which.size() == 1) {
+            for (const Chip& c : chips())
+                if (c.name == "die " + which) chip = c;  // its target as in the table
+        } else
             chip = {which, randomChip(std::strtoull(which.c_str(), nullptr, 10), loadDesign("paper5")), 1550.0};
         const Outcome o = holdOnce(chip, drift, seconds, true);
+        for (const RelockEvent& e : o.run.hold.relocks)
+            std::printf("relock ring %d at %.3f s %s, %ld reads\n", e.ring + 1, e.timeS, e.upward ? "up" : "down",
+                        e.reads);
         printRow(chip, drift.c_str(), o);
         return 0;
     }
