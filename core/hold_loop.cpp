@@ -68,6 +68,13 @@ void HoldLoop::lockCycle() {
         fitRing(i, ringProbeRad(i), halfWidthRad_[i]);
         keepInRange(i);
     }
+    // The pair polish when the drift leaves room in the read budget: this
+    // cycle's reads at the pace the drift wants must also hold the polish's
+    // at the budget's rate (at 3 K/s they would starve the fits).
+    const long polishReads = 2 * (n_ - 1) + 1;
+    const long fitReads = result_.reads - readsAtStart;
+    if (options_.keepGoing && !options_.keepGoing()) return;
+    if (fitReads * readIntervalS_ >= (fitReads + polishReads) / options_.maxReadsPerSecond) polishPairs();
     // Each ring's drift rate (drive per second; a relock's jump is a period,
     // not a motion): smoothed over about ten cycles, so the code grid's
     // one-code flips around the peak average out and the trend remains.
@@ -86,6 +93,33 @@ void HoldLoop::lockCycle() {
     // drift, few reads (each probe costs a little drop); fast drift, up to the budget.
     const double wanted = fastest > 0 ? finest / 2 / fastest / cycleReads : 1.0;
     readIntervalS_ = std::min(wanted, options_.slowestReadIntervalS);
+}
+
+void HoldLoop::polishPairs() {
+    // Neighbours together by one code each way. Two coupled rings detuned
+    // alike move the passband more than they cut it: the drop's valley runs
+    // along (1, 1), and on the code grid one-ring fits stop where no single
+    // code helps though a pair does (a lock point 0.1-0.2 dB down, its
+    // probes past 0.2 dB). Opposite moves cut across the valley: measured,
+    // they only cost. A move is kept when it reads better than the lock
+    // point by two noise sigmas.
+    std::vector<double> lock = codesFor(drive_);
+    double here = readCodes(lock);
+    for (int i = 0; i + 1 < n_; ++i)
+        for (int d : {1, -1}) {
+            std::vector<double> c = lock;
+            c[i] = std::clamp(c[i] + d, 0.0, codeLimit_);
+            c[i + 1] = std::clamp(c[i + 1] + d, 0.0, codeLimit_);
+            if (c == lock) continue;
+            const double r = readCodes(c);
+            if (r > here * (1 + 2 * result_.noiseFraction)) {
+                drive_[i] = driveOf(c[i]);
+                drive_[i + 1] = driveOf(c[i + 1]);
+                lock = c;
+                here = r;
+                break;
+            }
+        }
 }
 
 void HoldLoop::keepInRange(int i) {

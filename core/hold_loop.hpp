@@ -65,6 +65,7 @@ private:
     // All rings by one phase towards the passband's centre; returns the move.
     double centreCommon();
     void lockCycle();
+    void polishPairs();
     // A ring whose drive left its range: to the alias one period away.
     void keepInRange(int ring);
     void relock(int ring, bool upward);

@@ -7,6 +7,7 @@
 //   bench_hold                  demo dies A-D and random chips (seeds 101-104)
 //   bench_hold trace DRIFT SECONDS [die|seed]   one hold, a line every 100 reads, then its relocks
 #include <cmath>
+#include <map>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -39,6 +40,7 @@ std::vector<Chip> chips() {
 struct Outcome {
     HoldRun run;
     long stepRecoveryReads = -1;  // reads from the step until the drop is back within 0.2 dB
+    std::map<std::string, long> readsBeyond02Db;  // trace: by stage
 };
 
 Outcome holdOnce(const Chip& chip, const std::string& drift, double seconds, bool trace = false,
@@ -55,6 +57,7 @@ Outcome holdOnce(const Chip& chip, const std::string& drift, double seconds, boo
         const double shortfall = station.dropShortfallDb();
         if (stepAtS >= 0 && readsAtStep < 0 && station.timeS() >= stepAtS) readsAtStep = reads;
         if (readsAtStep >= 0 && out.stepRecoveryReads < 0 && shortfall <= 0.2) out.stepRecoveryReads = reads - readsAtStep;
+        if (trace && shortfall > 0.2) ++out.readsBeyond02Db[stage];
         if (trace && reads % 100 == 0) {
             std::printf("%8.3f s  T %+7.3f K  shortfall %7.3f dB  drop %.4f  %-16s codes", t,
                         station.temperatureChangeK(), shortfall, r.drop, stage.c_str());
@@ -94,6 +97,9 @@ int main(int argc, char** argv) {
         for (const RelockEvent& e : o.run.hold.relocks)
             std::printf("relock ring %d at %.3f s %s, %ld reads\n", e.ring + 1, e.timeS, e.upward ? "up" : "down",
                         e.reads);
+        std::printf("reads beyond 0.2 dB:");
+        for (const auto& [stage, count] : o.readsBeyond02Db) std::printf(" %s %ld", stage.c_str(), count);
+        std::printf("\n");
         printRow(chip, drift.c_str(), o);
         return 0;
     }
