@@ -4,8 +4,10 @@
 
 #include <cmath>
 
+#include "chip.hpp"
 #include "chip_station.hpp"
 #include "drift.hpp"
+#include "filter_design.hpp"
 #include "hold_run.hpp"
 
 using namespace ringalign;
@@ -78,4 +80,21 @@ TEST(Hold, StopsAtTheNextReadOnAbort) {
     EXPECT_TRUE(h.run.hold.aborted);
     EXPECT_FALSE(h.run.held());
     EXPECT_EQ(h.reads, 3000) << "no read after the abort";
+}
+
+TEST(Hold, TakesNoSideLobeOfTheCalibrationSweepForAnAlias) {
+    // Random chip 102: ring 5's sweep has a local maximum at its end, a third
+    // of the way to where its alias is; taken for the alias, every relock of
+    // that ring bounced between branches (97 relocks in 16 s).
+    ChipStation station(randomChip(102, loadDesign("paper5")), 1550.0, 7);
+    station.setDrift(parseDriftProfile("ramp:1"), 11);
+    HoldRunOptions o;
+    o.targetNm = 1550.0;
+    o.seconds = 16;
+    const HoldRun run = runHold(station, o);
+    EXPECT_TRUE(run.held());
+    std::vector<int> perRing(5, 0);
+    for (const RelockEvent& e : run.hold.relocks) ++perRing[e.ring];
+    for (int i = 0; i < 5; ++i) EXPECT_LE(perRing[i], 1) << "ring " << i + 1 << ": 16 K is less than a period";
+    EXPECT_GE(run.fractionWithin05Db, 0.98);
 }
