@@ -73,6 +73,8 @@ struct ChipSourceOptions {
     std::uint64_t seed = 0;
     std::string design = "paper5";
     std::string chipFile;
+    double crosstalk = 0;  // --crosstalk X: nearest-neighbour fraction (setNearestNeighbourCrosstalk)
+    CLI::Option* crosstalkOption = nullptr;
     CLI::Option* seedOption = nullptr;
     CLI::Option* designOption = nullptr;
     CLI::Option* fileOption = nullptr;

@@ -109,12 +109,20 @@ void ChipSourceOptions::addTo(CLI::App& command, const std::string& group, bool 
                      ->excludes(dieOption)
                      ->excludes(seedOption)
                      ->group(group);
+    crosstalkOption = command.add_option("--crosstalk", crosstalk,
+                                         "The chip's nearest-neighbour thermal crosstalk instead of its own: a "
+                                         "fraction in [0, 1); rings d apart get X^d, heaters keep their spare range")
+                          ->type_name("X")
+                          ->check(CLI::Range(0.0, 0.999))
+                          ->group(group);
 }
 
 ChipSpec ChipSourceOptions::make() const {
-    if (fileOption && fileOption->count()) return chipFromJson(readTextFile(chipFile), chipFile);
-    if (seedOption && seedOption->count()) return randomChip(seed, loadDesign(design));
-    return demoDie(die);
+    ChipSpec chip = fileOption && fileOption->count()   ? chipFromJson(readTextFile(chipFile), chipFile)
+                    : seedOption && seedOption->count() ? randomChip(seed, loadDesign(design))
+                                                        : demoDie(die);
+    if (crosstalkOption && crosstalkOption->count()) setNearestNeighbourCrosstalk(chip, crosstalk);
+    return chip;
 }
 
 void addSessionLabelOptions(CLI::App& command, SessionLabels& labels) {

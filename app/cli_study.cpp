@@ -25,8 +25,30 @@ struct StudyCommandOptions {
     std::string designs;       // "random": a random design per trial
     std::string rings = "2-12";  // their orders
     double targetNm = 1550.0;
+    std::string crosstalk;  // "X" or "LO-HI"; empty: the chip generator's own
     bool json = false;
 };
+
+// "X" or "LO-HI": nearest-neighbour crosstalk fractions within [0, 1).
+CrosstalkRange crosstalkRange(const std::string& text) {
+    const auto dash = text.find('-');
+    try {
+        size_t used = 0;
+        CrosstalkRange r;
+        r.low = r.high = std::stod(text.substr(0, dash), &used);
+        if (used != (dash == std::string::npos ? text.size() : dash)) throw std::invalid_argument(text);
+        if (dash != std::string::npos) {
+            r.high = std::stod(text.substr(dash + 1), &used);
+            if (used != text.size() - dash - 1) throw std::invalid_argument(text);
+        }
+        r.validate();
+        return r;
+    } catch (const std::logic_error&) {
+    } catch (const InputError&) {
+    }
+    throw UsageError("--crosstalk: '" + text +
+                     "' is not a fraction in [0, 1) or a range LO-HI of them (e.g. 0.3 or 0.1-0.5)");
+}
 
 // "N" or "A-B" (orders), within 1..16.
 std::pair<int, int> ringRange(const std::string& text) {
@@ -84,6 +106,10 @@ int run(const StudyCommandOptions& c) {
         std::tie(o.designRanges.minRings, o.designRanges.maxRings) = ringRange(c.rings);
     }
     o.targetNm = c.targetNm;
+    if (!c.crosstalk.empty()) {
+        if (o.mode != StudyMode::Hardware) throw UsageError("--crosstalk needs --mode hardware (ideal mode has no heaters)");
+        o.crosstalk = crosstalkRange(c.crosstalk);
+    }
     const StudyResult r = runStudy(o);
     if (c.json)
         std::cout << r.toJson().dump() << std::endl;
@@ -134,9 +160,13 @@ Command addStudyCommand(CLI::App& root) {
         ->type_name("NM")
         ->check(positiveNumber())
         ->capture_default_str();
+    c->add_option("--crosstalk", o->crosstalk,
+                  "Hardware mode: every chip's nearest-neighbour thermal crosstalk, a fraction X, or LO-HI for one "
+                  "drawn per trial (rings d apart get X^d; default: the generator's 2-5 %)")
+        ->type_name("X|LO-HI");
     c->add_flag("--json", o->json,
                 "Print one JSON object: trials, success_rate, reads_median, reads_p95, reads_max, "
-                "phase_error_median, phase_error_max, seconds, by_rings and by_response (random designs)");
+                "phase_error_median, phase_error_max, seconds, by_rings and by_response (random designs), crosstalk");
     c->footer(kExitCodesHelp);
     return {c, [o] { return runReportingErrors("study", [&] { return run(*o); }); }};
 }

@@ -284,6 +284,27 @@ ChipSpec randomChip(std::uint64_t seed, const FilterDesign& design) {
     return makeChip("seed-" + std::to_string(seed), design, r, rng);
 }
 
+void setNearestNeighbourCrosstalk(ChipSpec& chip, double nearestFraction) {
+    if (!(nearestFraction >= 0 && nearestFraction < 1))
+        throw InputError("crosstalk: the nearest-neighbour fraction must be in [0, 1), got " +
+                         std::to_string(nearestFraction));
+    const int n = chip.ringCount();
+    auto neighboursOf = [&](int i) {  // what the other heaters add to ring i, in units of its own
+        double sum = 0;
+        for (int j = 0; j < n; ++j)
+            if (j != i) sum += chip.crosstalk(i, j);
+        return sum;
+    };
+    std::vector<double> before(n);
+    for (int i = 0; i < n; ++i) before[i] = neighboursOf(i);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            if (i != j) chip.crosstalk(i, j) = std::pow(nearestFraction, std::abs(i - j));
+    // phase ~ (V / V2pi)^2: the full range's periods scale as 1 / V2pi^2
+    for (int i = 0; i < n; ++i) chip.v2piV[i] *= std::sqrt((1.0 + before[i]) / (1.0 + neighboursOf(i)));
+    chip.validate();
+}
+
 ChipSpec demoDie(const std::string& die) {
     // Recipes fitted to the paper's Table I (insertion loss, bandwidths) and its
     // FSRs of 2.29-2.34 nm (the fabricated rings had a higher group index than

@@ -77,6 +77,13 @@ ChipSpec randomChip(std::uint64_t seed, const FilterDesign& design);
 // The demo wafer: dies "A".."D", whose initial spectra look like Fig. 12(a).
 ChipSpec demoDie(const std::string& die);
 
+// Sets the chip's thermal crosstalk to `nearestFraction` (in [0, 1)) between
+// neighbours and, as heat falls off with each ring pitch, nearestFraction^d
+// between rings d apart; each heater's efficiency is rescaled so its ring
+// keeps the tuning range to spare it had over one FSR plus what its
+// neighbours add (randomChip's rule). Everything else stays as it was.
+void setNearestNeighbourCrosstalk(ChipSpec& chip, double nearestFraction);
+
 // A detector noise stream: an engine and its normal distribution (which keeps
 // half of each pair it draws), seeded once.
 struct NoiseStream {

@@ -32,6 +32,12 @@ PaperOptions idealPaperOptions() {
     return o;
 }
 
+void CrosstalkRange::validate() const {
+    if (!(low >= 0 && low <= high && high < 1))
+        throw InputError("study: crosstalk must be a fraction in [0, 1) or a range LO-HI within it, got " +
+                         std::to_string(low) + "-" + std::to_string(high));
+}
+
 std::uint64_t trialSeed(std::uint64_t studySeed, int trial) {
     std::uint64_t z = studySeed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(trial) + 1);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
@@ -74,7 +80,14 @@ StudyTrial idealTrial(const StudyOptions& o, const FilterResponse& response, int
 
 StudyTrial hardwareTrial(const StudyOptions& o, const FilterDesign& design, int trial) {
     const std::uint64_t seed = trialSeed(o.seed, trial);
-    ChipStation station(randomChip(seed, design), o.targetNm, seed ^ 0x5EEDULL);
+    ChipSpec spec = randomChip(seed, design);
+    double crosstalk = 0;
+    if (o.crosstalk) {  // its own stream: the chip is the one the seed makes, but for its crosstalk
+        std::mt19937_64 rng(seed ^ 0xC2055741CULL);
+        crosstalk = std::uniform_real_distribution<double>(o.crosstalk->low, o.crosstalk->high)(rng);
+        setNearestNeighbourCrosstalk(spec, crosstalk);
+    }
+    ChipStation station(std::move(spec), o.targetNm, seed ^ 0x5EEDULL);
     const AlignmentResult r = align(station, methodOptions(o, design));
     const SimulatedChip& chip = *station.simulatedChip();
     StudyTrial t;
@@ -83,6 +96,7 @@ StudyTrial hardwareTrial(const StudyOptions& o, const FilterDesign& design, int 
     t.phaseErrorRad = chip.phaseErrorRad(o.targetNm, r.codes);
     t.dropShortfallDb = chip.dropShortfallDb(o.targetNm, r.codes);
     t.success = !r.aborted && t.dropShortfallDb <= o.successToleranceDb;
+    t.crosstalk = crosstalk;
     return t;
 }
 
@@ -90,6 +104,10 @@ void checkOptions(const StudyOptions& o) {
     if (o.trials < 1) throw InputError("study: --trials must be at least 1");
     if (o.threads < 1) throw InputError("study: --threads must be at least 1");
     if (o.randomDesigns) o.designRanges.validate();
+    if (o.crosstalk) {
+        if (o.mode != StudyMode::Hardware) throw InputError("study: crosstalk is a hardware-mode chip's (--mode hardware)");
+        o.crosstalk->validate();
+    }
 }
 
 // The one design of a design-file study, with what every trial records of it.
@@ -220,6 +238,7 @@ StudyResult runStudy(const StudyOptions& o) {
     const auto start = std::chrono::steady_clock::now();
     StudyResult result;
     result.trials = o.trials;
+    result.crosstalk = o.crosstalk;
     result.perTrial.resize(o.trials);
     if (o.randomDesigns) {
         runTrials(o, result.perTrial, [&](int i) { return randomDesignTrial(o, i); });
@@ -282,7 +301,7 @@ nlohmann::json byResponseJson(const std::vector<std::pair<std::string, StudyFigu
 }  // namespace
 
 nlohmann::json StudyResult::toJson() const {
-    return {{"trials", trials},
+    nlohmann::json j = {{"trials", trials},
             {"success_rate", successRate},
             {"reads_median", readsMedian},
             {"reads_p95", readsP95},
@@ -292,6 +311,8 @@ nlohmann::json StudyResult::toJson() const {
             {"seconds", seconds},
             {"by_rings", byRingsJson(byRings)},
             {"by_response", byResponseJson(byResponse)}};
+    if (crosstalk) j["crosstalk"] = {{"low", crosstalk->low}, {"high", crosstalk->high}};
+    return j;
 }
 
 }  // namespace ringalign

@@ -11,6 +11,7 @@
 // chip of it in hardware mode. Figures come per order and flat vs rippled too.
 // Deterministic for a seed whatever the thread count: trial i draws from its own seed.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,6 +30,14 @@ std::string studyModeName(StudyMode mode);
 // The paper's simulation settings: 10 coordinate-descent cycles, up to 400 Nelder-Mead iterations.
 PaperOptions idealPaperOptions();
 
+// Nearest-neighbour thermal crosstalk of a hardware study's chips
+// (setNearestNeighbourCrosstalk): each trial draws its fraction uniformly in
+// [low, high], so low == high fixes it.
+struct CrosstalkRange {
+    double low = 0, high = 0;
+    void validate() const;  // InputError unless 0 <= low <= high < 1
+};
+
 struct StudyOptions {
     int trials = 100;
     std::uint64_t seed = 1;
@@ -39,6 +48,8 @@ struct StudyOptions {
     bool randomDesigns = false;       // instead: a random design per trial,
     RandomDesignRanges designRanges;  // from these ranges (minRings, maxRings, ...)
     double targetNm = 1550.0;         // hardware mode's reference wavelength
+    // Hardware mode: the chips' nearest-neighbour crosstalk; unset, the generator's own (2-5 %).
+    std::optional<CrosstalkRange> crosstalk;
     double successPhaseRad = 0.02;    // ideal mode
     double successToleranceDb = 0.2;  // hardware mode
     // Method options; the paper's defaults follow the mode unless set here.
@@ -55,6 +66,7 @@ struct StudyTrial {
     long reads = 0;
     double phaseErrorRad = 0;
     double dropShortfallDb = 0;  // hardware mode; 0 in ideal mode
+    double crosstalk = 0;        // hardware mode with StudyOptions::crosstalk: the trial's fraction
     std::vector<StageSummary> stages;  // as the method reported them
 };
 
@@ -79,11 +91,14 @@ struct StudyResult {
     std::vector<std::pair<int, StudyFigures>> byRings;             // ascending order, only orders drawn
     std::vector<std::pair<std::string, StudyFigures>> byResponse;  // "flat", "rippled": only those drawn
 
+    std::optional<CrosstalkRange> crosstalk;  // as the options gave it
+
     // trials, success_rate, reads_median, reads_p95, reads_max,
     // phase_error_median, phase_error_max, seconds, and
     // by_rings: [{rings, trials, success_rate, reads_median, reads_p95, reads_max,
     //             phase_error_median, phase_error_max, reads_median_per_ring}],
-    // by_response: [{response: "flat" | "rippled", the same but rings}]
+    // by_response: [{response: "flat" | "rippled", the same but rings}],
+    // and with a crosstalk range, crosstalk: {low, high}
     nlohmann::json toJson() const;
 };
 

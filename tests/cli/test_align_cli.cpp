@@ -46,6 +46,15 @@ TEST(AlignCommand, ExitCodeFollowsSuccessForEitherMethod) {
     }
 }
 
+TEST(AlignCommand, CrosstalkOptionSetsTheSimulatedChips) {
+    const auto r = runRingalign("align --sim --seed 4 --target 1550 --crosstalk 0.25 --json");
+    ASSERT_LE(r.exitCode, 1) << r.err;
+    const json chip = json::parse(r.out)["chip"];
+    EXPECT_DOUBLE_EQ(chip["crosstalk"][1][2].get<double>(), 0.25);
+    EXPECT_DOUBLE_EQ(chip["crosstalk"][1][3].get<double>(), 0.0625);
+    EXPECT_EQ(runRingalign("align --sim --target 1550 --crosstalk 1.5").exitCode, 2);
+}
+
 TEST(AlignCommand, ChipFileAndSeedForms) {
     const std::string path = ::testing::TempDir() + "/cli_chip.json";
     std::ofstream(path) << ringalign::chipToJson(ringalign::randomChip(17, ringalign::loadDesign("paper5")));
@@ -120,6 +129,15 @@ TEST(StudyCommand, IdealPaperStudyJson) {
     jb.erase("seconds");
     EXPECT_EQ(ja, jb);
 
+    const auto crosstalk = runRingalign("study --trials 2 --mode hardware --method fast --threads 1 --crosstalk 0.1-0.3 --json");
+    ASSERT_EQ(crosstalk.exitCode, 0) << crosstalk.err;
+    EXPECT_EQ(json::parse(crosstalk.out)["crosstalk"], json({{"low", 0.1}, {"high", 0.3}}));
+    for (const char* bad : {"--crosstalk 1.5 --mode hardware", "--crosstalk 0.3-0.1 --mode hardware",
+                            "--crosstalk x --mode hardware", "--crosstalk 0.2 --mode ideal"}) {
+        const auto r = runRingalign(std::string("study --trials 1 ") + bad);
+        EXPECT_EQ(r.exitCode, 2) << bad;
+        EXPECT_NE(r.err.find("--crosstalk"), std::string::npos) << r.err;
+    }
     EXPECT_EQ(runRingalign("study --trials 5 --mode bogus").exitCode, 2);
     EXPECT_EQ(runRingalign("study --trials 0").exitCode, 2);
 }

@@ -142,6 +142,36 @@ TEST(Chip, HeaterPhaseGrowsWithPowerAndHeatsNeighbours) {
     EXPECT_GT(shift(200, 0), 0.0);
 }
 
+TEST(Chip, NearestNeighbourCrosstalkIsSetAndTheRangeKeptToSpare) {
+    for (double fraction : {0.0, 0.3, 0.5}) {
+        const ChipSpec before = randomChip(8, paper5());
+        ChipSpec after = before;
+        setNearestNeighbourCrosstalk(after, fraction);
+        const int n = after.ringCount();
+        for (int i = 0; i < n; ++i) {
+            double neighboursBefore = 0, neighboursAfter = 0;
+            for (int j = 0; j < n; ++j) {
+                if (i == j) {
+                    EXPECT_EQ(after.crosstalk(i, j), 1.0);
+                    continue;
+                }
+                EXPECT_NEAR(after.crosstalk(i, j), std::pow(fraction, std::abs(i - j)), 1e-15) << i << "," << j;
+                neighboursBefore += before.crosstalk(i, j);
+                neighboursAfter += after.crosstalk(i, j);
+            }
+            // the full range's phase over (one FSR plus the neighbours' share) is what it was
+            const auto periods = [&](const ChipSpec& c) { return std::pow(c.vMax / c.v2piV[i], 2); };
+            EXPECT_NEAR(periods(after) / (1 + neighboursAfter), periods(before) / (1 + neighboursBefore), 1e-12);
+        }
+        // nothing else moves
+        EXPECT_EQ(after.phaseOffsetRad, before.phaseOffsetRad);
+        EXPECT_EQ(after.design.kappa, before.design.kappa);
+    }
+    ChipSpec chip = randomChip(8, paper5());
+    EXPECT_THROW(setNearestNeighbourCrosstalk(chip, 1.0), InputError);
+    EXPECT_THROW(setNearestNeighbourCrosstalk(chip, -0.1), InputError);
+}
+
 TEST(Chip, CodesAreClampedToRangeAndVoltageLimit) {
     ChipSpec spec = randomChip(11, paper5());
     SimulatedChip chip(spec);

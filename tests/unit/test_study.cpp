@@ -72,6 +72,39 @@ TEST(Study, HardwareModeJudgesTheDropAgainstTheAlignedFilter) {
     EXPECT_GE(successes, 3);
 }
 
+TEST(Study, CrosstalkFixedOrDrawnPerTrial) {
+    StudyOptions o = idealPaper(4, 1);
+    o.mode = StudyMode::Hardware;
+    o.method = AlignmentMethod::Fast;
+    o.crosstalk = CrosstalkRange{0.3, 0.3};
+    const StudyResult fixed = runStudy(o);
+    for (const StudyTrial& t : fixed.perTrial) EXPECT_EQ(t.crosstalk, 0.3);
+    EXPECT_EQ(fixed.toJson()["crosstalk"]["low"], 0.3);
+    o.crosstalk = CrosstalkRange{0.1, 0.5};
+    const StudyResult drawn = runStudy(o);
+    std::set<double> values;
+    for (const StudyTrial& t : drawn.perTrial) {
+        EXPECT_GE(t.crosstalk, 0.1);
+        EXPECT_LE(t.crosstalk, 0.5);
+        values.insert(t.crosstalk);
+    }
+    EXPECT_EQ(values.size(), 4u);  // one per trial
+    EXPECT_FALSE(runStudy(idealPaper(1, 1)).toJson().contains("crosstalk"));
+    // without crosstalk the paper's method aligns the chips its trap catches (docs/paper-method.md)
+    StudyOptions paper = idealPaper(12, 1, 7);
+    paper.mode = StudyMode::Hardware;
+    const double asDrawn = runStudy(paper).successRate;
+    paper.crosstalk = CrosstalkRange{0, 0};
+    EXPECT_EQ(runStudy(paper).successRate, 1.0);
+    EXPECT_LT(asDrawn, 1.0);
+    // ideal mode has no heaters; a range must be one
+    o.crosstalk = CrosstalkRange{0.5, 0.1};
+    EXPECT_THROW(runStudy(o), InputError);
+    o = idealPaper(1, 1);
+    o.crosstalk = CrosstalkRange{0.1, 0.1};
+    EXPECT_THROW(runStudy(o), InputError);
+}
+
 namespace {
 
 StudyOptions randomDesigns(AlignmentMethod method, int trials, int threads, int minRings, int maxRings) {
