@@ -13,6 +13,8 @@ namespace {
 struct TablesOptions {
     std::string method = "paper";
     int repeats = 50;
+    double crosstalk = 0;
+    CLI::Option* crosstalkOption = nullptr;
     bool json = false;
 };
 
@@ -29,6 +31,12 @@ Command addTablesCommand(CLI::App& root) {
         ->type_name("N")
         ->check(numberIn(1, 100000))
         ->capture_default_str();
+    o->crosstalkOption =
+        c->add_option("--crosstalk", o->crosstalk,
+                      "The dies' nearest-neighbour thermal crosstalk instead of their own 2-5 %: a fraction in [0, 1); "
+                      "rings d apart get X^d, heaters keep their spare range")
+            ->type_name("X")
+            ->check(CLI::Range(0.0, 0.999));
     c->add_flag("--json", o->json, "Print the tables as one JSON object");
     c->footer(kExitCodesHelp);
     return {c, [o] {
@@ -36,6 +44,7 @@ Command addTablesCommand(CLI::App& root) {
                     PaperTablesOptions options;
                     options.method = methodFromName(o->method);
                     options.repeatTrials = o->repeats;
+                    if (o->crosstalkOption->count()) options.crosstalk = o->crosstalk;
                     const PaperTables tables = computePaperTables(options);
                     if (o->json)
                         std::cout << tables.toJson().dump() << std::endl;

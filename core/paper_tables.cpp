@@ -36,7 +36,9 @@ namespace {
 
 AlignmentRun alignDie(const std::string& die, double referenceNm, std::uint64_t noiseSeed,
                       const PaperTablesOptions& o, ChipStation*& stationOut, std::unique_ptr<ChipStation>& owner) {
-    owner = std::make_unique<ChipStation>(demoDie(die), referenceNm, noiseSeed);
+    ChipSpec chip = demoDie(die);
+    if (o.crosstalk) setNearestNeighbourCrosstalk(chip, *o.crosstalk);
+    owner = std::make_unique<ChipStation>(std::move(chip), referenceNm, noiseSeed);
     stationOut = owner.get();
     AlignmentRunOptions run;
     run.targetNm = referenceNm;
@@ -66,6 +68,7 @@ PaperTables computePaperTables(const PaperTablesOptions& o) {
     if (o.repeatTrials < 1) throw InputError("tables: need at least one repeated alignment");
     PaperTables t;
     t.method = methodName(o.method);
+    t.crosstalk = o.crosstalk;
     std::unique_ptr<ChipStation> owner;
     ChipStation* station = nullptr;
 
@@ -127,6 +130,7 @@ PaperTables computePaperTables(const PaperTablesOptions& o) {
 json PaperTables::toJson() const {
     json j;
     j["method"] = method;
+    if (crosstalk) j["crosstalk"] = *crosstalk;
     j["table1"] = json::array();
     for (const TableRow& r : table1) j["table1"].push_back(rowJson(r));
     j["table2"] = {{"trials", table2Trials}, {"successes", table2Successes}, {"stages", json::array()}};
@@ -151,7 +155,9 @@ std::string PaperTables::toText() const {
         std::snprintf(line, sizeof line, format, values...);
         out += line;
     };
-    add("Method: %s. Simulated demo wafer (dies A-D).\n\n", method.c_str());
+    add("Method: %s. Simulated demo wafer (dies A-D)", method.c_str());
+    if (crosstalk) add(", nearest-neighbour crosstalk %.3g", *crosstalk);
+    add(".\n\n");
     add("TABLE I  Final filter properties for devices on different dies\n");
     add("%-8s %10s %10s %10s %8s %8s %8s %8s\n", "", "Ref (nm)", "Centre", "IL (dB)", "FSR", "1 dB bw", "3 dB bw",
         "aligned");

@@ -5,6 +5,7 @@
 //     state, different detector noise): mean/max/min/std after each stage;
 // III die B aligned at 1547.2 ... 1549.3 nm in 0.3 nm steps, back to the
 //     initial state between alignments.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,10 +38,13 @@ struct PaperTablesOptions {
     AlignmentMethod method = AlignmentMethod::Paper;
     int repeatTrials = 50;    // Table II
     int spectrumPoints = 3001;
+    // The dies' nearest-neighbour crosstalk instead of their own (setNearestNeighbourCrosstalk).
+    std::optional<double> crosstalk;
 };
 
 struct PaperTables {
     std::string method;
+    std::optional<double> crosstalk;  // as the options set it
     std::vector<TableRow> table1;
     int table2Trials = 0, table2Successes = 0;
     std::vector<StageStatistics> table2;

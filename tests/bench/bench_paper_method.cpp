@@ -12,11 +12,13 @@
 // Run by hand:
 //   build/tests/bench/bench_paper_method [trials=200] [seed=7] [threads=1]
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "chip.hpp"
 #include "study.hpp"
 
 using namespace ringalign;
@@ -33,6 +35,31 @@ double at(std::vector<double> v, double fraction) {
     if (v.empty()) return 0;
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, static_cast<size_t>(fraction * v.size()))];
+}
+
+// The trap the failures share: the ring furthest from resonance sits red of
+// it by more than its own heater gives it, so only a whole period more (which
+// heats its neighbours) brings it back; no single-ring sweep takes that.
+void wrapTraps(const StudyOptions& o, const StudyResult& r) {
+    int failed = 0, trapped = 0;
+    for (int i = 0; i < r.trials; ++i) {
+        const StudyTrial& t = r.perTrial[i];
+        if (t.success || t.stages.empty()) continue;
+        ++failed;
+        const SimulatedChip chip(randomChip(trialSeed(o.seed, i), loadDesign(o.design)));
+        const std::vector<double>& codes = t.stages.back().codesAtEnd;
+        const std::vector<double> phases = chip.ringPhasesRad(o.targetNm, codes);
+        int worst = 0;
+        double worstRad = 0;
+        for (int k = 0; k < chip.spec().ringCount(); ++k) {
+            const double wrapped = std::remainder(phases[k], 2 * M_PI);
+            if (std::fabs(wrapped) > std::fabs(worstRad)) worst = k, worstRad = wrapped;
+        }
+        const double own = 2 * M_PI * std::pow(chip.voltageForCode(codes[worst]) / chip.spec().v2piV[worst], 2);
+        trapped += worstRad > 0 && own < worstRad;
+    }
+    std::printf("  of the %d not aligned, %d have their worst ring red of resonance by more than its own heater's "
+                "phase (a whole period away)\n", failed, trapped);
 }
 
 }  // namespace
@@ -86,6 +113,7 @@ int main(int argc, char** argv) {
             reads.push_back(t.reads);
         }
         std::sort(reads.begin(), reads.end());
+        if (v.name.rfind("as run", 0) == 0) wrapTraps(o, r);
         std::printf("%-36s success %6.2f %%  shortfall %.2f / %.2f / %.2f  reads median %ld  (%.0f s)\n",
                     v.name.c_str(), 100.0 * r.successRate, at(shortfall, 0.5), at(shortfall, 0.9),
                     at(shortfall, 1.0), reads[reads.size() / 2], r.seconds);

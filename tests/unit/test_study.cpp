@@ -256,3 +256,22 @@ TEST(PaperTables, ReDoneOnTheDemoWafer) {
     EXPECT_EQ(j["table3"]["rows"].size(), 8u);
     EXPECT_NE(t.toText().find("TABLE III"), std::string::npos);
 }
+
+TEST(PaperTables, WithoutCrosstalkThePapersMethodAlignsEveryDieAndStep) {
+    // the demo wafer's failures are the crosstalk trap (docs/paper-method.md): as drawn some
+    // dies and steps stay unaligned, with none every one aligns
+    PaperTablesOptions o;
+    o.repeatTrials = 1;
+    auto aligned = [](const PaperTables& t) {
+        int n = 0;
+        for (const TableRow& r : t.table1) n += r.success;
+        for (const TableRow& r : t.table3) n += r.success;
+        return n;
+    };
+    EXPECT_LT(aligned(computePaperTables(o)), 12);
+    o.crosstalk = 0.0;
+    const PaperTables none = computePaperTables(o);
+    EXPECT_EQ(aligned(none), 12);
+    EXPECT_EQ(none.toJson()["crosstalk"], 0.0);
+    EXPECT_NE(none.toText().find("crosstalk 0"), std::string::npos);
+}
