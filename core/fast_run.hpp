@@ -57,6 +57,8 @@ public:
     // What the stages share, for tests and for each other.
     const std::vector<double>& codes() const { return codes_; }
     const std::vector<double>& slopesRad() const { return slopeRad_; }
+    // Heater slopes known beforehand (the pass measures them), for a stage run alone.
+    void setSlopesRad(std::vector<double> slopes) { slopeRad_ = std::move(slopes); }
     bool powerLaw() const { return power_; }
     // Applies settings; the next currentReading() reads them.
     void applyCodes(const std::vector<double>& codes);
@@ -141,7 +143,7 @@ private:
     void throughStep(int ring);
     void throughDipStep(int ring);
     Samples fineFeature(int ring, double centreDrive, int top);
-    double compensatedNeighbour(int ring, double setting) const;
+    double compensatedNeighbour(double setting) const;
     CoarseDips coarseDips(int ring, int top);
     // Readings of ring `ring` at `count` settings evenly in drive over [fromDrive, toDrive].
     Samples sweepDrive(int ring, double fromDrive, double toDrive, int count, int top);

@@ -71,7 +71,7 @@ void FastRun::throughStep(int ring) {
 // pass has put on its feature: every setting of a sweep takes that ring's
 // heater back by the estimated crosstalk times the same drive (heaters alike),
 // so the chain before the swept ring stays tuned.
-double FastRun::compensatedNeighbour(int ring, double setting) const {
+double FastRun::compensatedNeighbour(double setting) const {
     const double shift = crosstalkEstimate_ * (drive(setting) - passStart_.ringDrive);
     const double neighbour = std::clamp(passStart_.neighbourDrive - shift, 0.0, passStart_.neighbourTopDrive);
     return integer_ ? std::round(codeForDrive(neighbour)) : codeForDrive(neighbour);
@@ -99,7 +99,7 @@ FastRun::Samples FastRun::sweepDrive(int ring, double fromDrive, double toDrive,
         const int reach = std::max(code + step, std::min(spanEnd, static_cast<int>(std::floor(1.3 * code))));
         const int end = code + std::max(0, (std::min(reach, last) - code) / step) * step;
         codes_ = lineCentre;
-        if (ring > 0) codes_[ring - 1] = sweptNeighbourSetting_ = compensatedNeighbour(ring, 0.5 * (code + end));
+        if (ring > 0) codes_[ring - 1] = sweptNeighbourSetting_ = compensatedNeighbour(0.5 * (code + end));
         const Samples segment = sweepLine(ring, code, end, step);
         for (size_t k = 0; k < segment.code.size(); ++k)
             if (!samples.has(segment.code[k])) samples.add(segment.code[k], segment.drive[k], segment.reading[k]);

@@ -57,7 +57,75 @@ private:
     std::vector<double> peak_, codes_;
 };
 
+// Integer codes under the power law: each ring a periodic resonance in heater
+// drive (code / 255)^2, period `periodDrive`, at `resonanceDrive` (aliases a
+// period apart, some beyond the range).
+class PeriodicRings : public Objective {
+public:
+    PeriodicRings(std::vector<double> resonanceDrive, double periodDrive, double halfWidthRad)
+        : resonance_(std::move(resonanceDrive)), period_(periodDrive), width_(halfWidthRad),
+          codes_(resonance_.size(), 0.0) {}
+    int ringCount() const override { return static_cast<int>(resonance_.size()); }
+    double codeMax() const override { return 255; }
+    bool integerCodes() const override { return true; }
+    void setCodes(const std::vector<double>& c) override {
+        for (size_t i = 0; i < c.size(); ++i) codes_[i] = std::clamp(std::round(c[i]), 0.0, 255.0);
+    }
+    std::vector<double> codes() const override { return codes_; }
+    double slopeRad() const { return 2 * M_PI / period_; }
+    double phaseRad(size_t ring) const {
+        const double drive = std::pow(codes_[ring] / 255.0, 2);
+        return wrapPhase(slopeRad() * (drive - resonance_[ring]));
+    }
+    Reading read() override {
+        checkAbort();
+        double drop = 1;
+        for (size_t i = 0; i < resonance_.size(); ++i) drop /= 1 + std::pow(std::sin(phaseRad(i) / 2) / std::sin(width_ / 2), 2);
+        const Reading r{drop, 1.0 - drop};
+        recordRead(codes_, r);
+        return r;
+    }
+
+private:
+    std::vector<double> resonance_;
+    double period_, width_;
+    std::vector<double> codes_;
+};
+
 }  // namespace
+
+TEST(FastStages, EdgeEscapeTakesARingPastTheTopOntoItsAlias) {
+    // ring 2's resonance lies beyond the top of its range (drive 1.05); its
+    // alias a period below (0.45) is in range
+    PeriodicRings objective({0.3, 1.05, 0.5}, 0.6, 0.3);
+    FastOptions options;
+    options.heater.law = FastOptions::HeaterLaw::Power;
+    StageBench bench(objective, options);
+    bench.run.setSlopesRad(std::vector<double>(3, objective.slopeRad()));
+    bench.run.applyCodes({std::round(255 * std::sqrt(0.3)), 255, std::round(255 * std::sqrt(0.5))});
+    const double stuckDrop = bench.run.currentReading(true).drop;
+    ASSERT_LT(stuckDrop, 0.8) << "the ring at the top is off its resonance";
+    bench.run.escapeEdges();
+    EXPECT_NEAR(bench.run.codes()[1], 255 * std::sqrt(0.45), 3) << "on the alias";
+    for (size_t ring = 0; ring < 3; ++ring) EXPECT_LT(std::fabs(objective.phaseRad(ring)), 0.05) << ring;
+    EXPECT_GT(bench.run.currentReading(true).drop, 0.99);
+}
+
+TEST(FastStages, EdgeEscapeLeavesRingsInsideTheirRangeAlone) {
+    PeriodicRings objective({0.3, 0.6, 0.5}, 0.6, 0.3);
+    FastOptions options;
+    options.heater.law = FastOptions::HeaterLaw::Power;
+    StageBench bench(objective, options);
+    bench.run.setSlopesRad(std::vector<double>(3, objective.slopeRad()));
+    const std::vector<double> tuned{std::round(255 * std::sqrt(0.3)), std::round(255 * std::sqrt(0.6)),
+                                    std::round(255 * std::sqrt(0.5))};
+    bench.run.applyCodes(tuned);
+    bench.run.currentReading(true);
+    const long reads = objective.readCount();
+    bench.run.escapeEdges();
+    EXPECT_EQ(objective.readCount(), reads) << "no ring near an end: no escape tried";
+    EXPECT_EQ(bench.run.codes(), tuned);
+}
 
 TEST(FastStages, ThroughPassLiftsTheDropOutOfTheNoise) {
     const FilterResponse response(loadDesign("paper5"));
