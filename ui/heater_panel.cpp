@@ -106,10 +106,4 @@ std::vector<double> HeaterPanel::askedCodes() const {
     return codes;
 }
 
-void HeaterPanel::enterCode(int ring, int code) { codeSpins_.at(static_cast<size_t>(ring))->setValue(code); }
-
-void HeaterPanel::enterVoltage(int ring, double voltageV) {
-    voltageSpins_.at(static_cast<size_t>(ring))->setValue(voltageV);
-}
-
 }  // namespace ringalign::ui

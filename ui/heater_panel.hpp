@@ -27,9 +27,7 @@ public:
     void showVoltages(const std::vector<double>& voltagesV);
     // The codes the rows ask for now (from the code column).
     std::vector<double> askedCodes() const;
-    // The user's entries, for tests and scripts: ring (0-based) to a code or a voltage.
-    void enterCode(int ring, int code);
-    void enterVoltage(int ring, double voltageV);
+    // The code nearest a voltage (the DACs are linear), within 0..codeMax.
     int codeForVoltage(double voltageV) const;
 
 signals:
