@@ -83,15 +83,15 @@ Command addAlignCommand(CLI::App& root) {
     addSessionLabelOptions(*c, o->labels);
     c->add_flag("--json", o->json, "Print the result as one JSON object");
     c->add_option("--spectra", o->spectra,
-                  "Spectra of target +- 3 nm measured around the run: before and after it, after only, or none "
+                  "Spectra of target +- 3 nm (or the profile's span) measured around the run: before and after it, after only, or none "
                   "(on hardware, success is then the run finishing)")
         ->check(quiet(CLI::IsMember({"none", "after", "both"})))
         ->type_name("none|after|both")
         ->capture_default_str();
     o->spectrumPointsOption =
         c->add_option("--spectrum-points", o->spectrumPoints,
-                      "Points in each spectrum (default: 1601 on hardware, 401 of them when stepped; 3001 on a "
-                      "simulator)")
+                      "Points in each spectrum (default: the profile's; else 1601 on hardware, 401 of them when "
+                      "stepped; 3001 on a simulator)")
             ->type_name("N")
             ->check(numberIn(3, 8192));
 
@@ -117,7 +117,13 @@ Command addAlignCommand(CLI::App& root) {
                     options.alignment.method = methodFromName(o->method);
                     options.alignment.fast.model.design = modelDesign(*o);
                     options.sessionPath = o->sessionPath;
-                    if (o->spectrumPointsOption->count() || !o->sim) options.spectrumPoints = o->spectrumPoints;
+                    options.profile = o->profileRecord();
+                    if (const StationProfile* profile = o->profile()) {  // its span and points, unless told
+                        options.spectrumHalfWidthNm = profile->sweepHalfWidthNm;
+                        options.spectrumPoints = profile->sweepPoints;
+                    }
+                    if (o->spectrumPointsOption->count() || (!o->sim && !o->profile()))
+                        options.spectrumPoints = o->spectrumPoints;
                     if (o->spectrumPointsOption->count()) o->maxSpectrumPoints = o->spectrumPoints;  // stepped too
                     options.spectrumBefore = o->spectra == "both";
                     options.spectrumAfter = o->spectra != "none";

@@ -14,6 +14,7 @@
 #include "drift.hpp"
 #include "station.hpp"
 #include "session.hpp"  // SessionLabels
+#include "station_profile.hpp"
 
 namespace ringalign::cli {
 
@@ -111,14 +112,26 @@ struct StationOptions {
     CLI::Option* voltageLimitOption = nullptr;
     std::string boardPort, laserPort, laserModel;
     int watchdogMs = 10000;
+    CLI::Option* watchdogOption = nullptr;
     std::string sweep = "swept";  // how the hardware station measures spectra (--sweep)
-    int maxSpectrumPoints = 0;    // stepped spectra's cap; 0: the station's default
+    int maxSpectrumPoints = 0;    // stepped spectra's cap; 0: the station's (or the profile's) default
     CLI::Option* simFlag = nullptr;
+    std::string profileName;      // --profile NAME|FILE; empty: none
 
-    // Adds the options in groups `sim` and `hw` (and --voltage-limit ungrouped).
+    // Adds the options in groups `sim` and `hw` (and --voltage-limit, --profile ungrouped).
     void addTo(CLI::App& command, const std::string& sim, const std::string& hw);
+    // The --profile given, loaded once (InputError: exit 2); null without one.
+    const StationProfile* profile() const;
+    // The profile as the session records it: its JSON, or null.
+    nlohmann::json profileRecord() const;
+
+private:
+    mutable std::optional<StationProfile> loadedProfile_;
 };
-// UsageError when neither station (or half of the hardware one) is given.
+// --profile NAME|FILE, bound to name (every command that opens a station).
+CLI::Option* addProfileOption(CLI::App& command, std::string& name);
+// UsageError when neither station (or half of the hardware one) is given. The
+// profile's settings apply; --voltage-limit and --watchdog-ms, when given, win.
 std::unique_ptr<Station> makeStation(const StationOptions& options, double targetNm);
 // --sample-id, --operator, --notes: what a run's session records about it
 // (align, and any command that writes a session).

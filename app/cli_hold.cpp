@@ -84,6 +84,7 @@ Command addHoldCommand(CLI::App& root) {
                     options.hold.maxReadsPerSecond = o->maxReadsPerSecond;
                     options.sessionPath = o->sessionPath;
                     options.labels = o->labels;
+                    options.profile = o->profileRecord();
                     options.seconds = o->sim || o->secondsOption->count() ? o->seconds : 0;
                     if (!o->startSession.empty()) {
                         const SessionSettings s = sessionSettings(o->startSession, station->ringCount());

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "cli_app.hpp"
@@ -26,6 +27,7 @@ struct SpectrumOptions {
     bool json = false;
     std::string boardPort, laserPort, laserModel;
     std::string sweep = "swept";
+    std::string profileName;
 };
 
 void show(const char* label, double v, const char* unit) {
@@ -51,16 +53,24 @@ int runOnStation(const SpectrumOptions& o) {
     if (o.boardPort.empty() || o.laserPort.empty() || o.laserModel.empty())
         throw UsageError("a measured spectrum needs --board PORT --laser PORT --laser-model M");
     devices::HardwareStationOptions h;
+    devices::BoardOptions boardOptions;
+    std::optional<StationProfile> profile;
+    if (!o.profileName.empty()) {
+        profile = loadProfile(o.profileName);
+        devices::applyProfile(*profile, h, boardOptions);
+    }
     h.sweep = o.sweep == "stepped" ? devices::SpectrumSweep::Stepped : devices::SpectrumSweep::Swept;
     h.watchdogMs = 0;  // the station starts with every heater off: the chip's spectrum as made
-    const int points = o.pointsOption->count() ? o.points : 1601;
+    const int points = o.pointsOption->count() ? o.points : profile ? profile->sweepPoints : 1601;
     h.maxSpectrumPoints = points;
     devices::LaserOptions laserOptions;
     laserOptions.pollInterval = std::chrono::milliseconds(2);
-    auto station = devices::HardwareStation::open(o.boardPort, o.laserPort, o.laserModel, h, {}, laserOptions);
+    auto station =
+        devices::HardwareStation::open(o.boardPort, o.laserPort, o.laserModel, h, boardOptions, laserOptions);
     const double here = station->wavelengthNm();
-    const double start = o.startOption->count() ? o.startNm : here - 3.0;
-    const double stop = o.stopOption->count() ? o.stopNm : here + 3.0;
+    const double halfWidthNm = profile ? profile->sweepHalfWidthNm : 3.0;
+    const double start = o.startOption->count() ? o.startNm : here - halfWidthNm;
+    const double stop = o.stopOption->count() ? o.stopNm : here + halfWidthNm;
     if (!(start > 0) || !(stop > start)) throw UsageError("need 0 < --start < --stop");
     const auto began = std::chrono::steady_clock::now();
     const Spectrum spectrum = station->measureSpectrum(start, stop, points);
@@ -90,6 +100,7 @@ void printFigures(const FilterDesign& design, const SpectrumOptions& o, double s
 
 int run(const SpectrumOptions& o) {
     if (!o.boardPort.empty() || !o.laserPort.empty()) return runOnStation(o);
+    if (!o.profileName.empty()) throw UsageError("--profile is the station's: it needs --board, --laser, --laser-model");
     const FilterDesign design = loadDesign(o.design);
     // default window: 2.5 FSR around lambda0, so a whole passband and a neighbour show
     const double fsr = design.fsrEstimateNm();
@@ -150,6 +161,7 @@ Command addSpectrumCommand(CLI::App& root) {
         ->type_name("swept|stepped")
         ->capture_default_str()
         ->group(hw);
+    addProfileOption(*c, o->profileName)->group(hw);
     c->footer(kExitCodesHelp);
     return {c, [o] { return runReportingErrors("spectrum", [&] { return run(*o); }); }};
 }

@@ -7,7 +7,28 @@
 
 namespace ringalign::cli {
 
+CLI::Option* addProfileOption(CLI::App& c, std::string& name) {
+    return c.add_option("--profile", name,
+                        "Station profile: a name saved in the window (" + profilesDirectory() +
+                            "/NAME.json) or a profile file. Sets the laser power, the detector chain, the spectra's "
+                            "span, points and sweep speed, the heater limit and the watchdog (--voltage-limit and "
+                            "--watchdog-ms, when given, win); recorded in the session")
+        ->type_name("NAME|FILE");
+}
+
+const StationProfile* StationOptions::profile() const {
+    if (profileName.empty()) return nullptr;
+    if (!loadedProfile_) loadedProfile_ = loadProfile(profileName);
+    return &*loadedProfile_;
+}
+
+nlohmann::json StationOptions::profileRecord() const {
+    const StationProfile* p = profile();
+    return p ? profileToJson(*p) : nlohmann::json();
+}
+
 void StationOptions::addTo(CLI::App& c, const std::string& simGroup, const std::string& hw) {
+    addProfileOption(c, profileName);
     voltageLimitOption =
         c.add_option("--voltage-limit", voltageLimitV,
                      "Highest heater voltage, V (default: the DAC's full scale, 3 V, or the board's own limit)")
@@ -32,7 +53,7 @@ void StationOptions::addTo(CLI::App& c, const std::string& simGroup, const std::
         ->type_name("santec-tsl570|keysight-8164b|santec-tsl550")
         ->group(hw);
     watchdogMs = devices::HardwareStationOptions{}.watchdogMs;
-    c.add_option("--watchdog-ms", watchdogMs,
+    watchdogOption = c.add_option("--watchdog-ms", watchdogMs,
                  "Host silence after which the board switches the heaters off during the run, ms (0: off)")
         ->type_name("MS")
         ->check(numberIn(0, 600000))
@@ -49,8 +70,11 @@ void StationOptions::addTo(CLI::App& c, const std::string& simGroup, const std::
 }
 
 std::unique_ptr<Station> makeStation(const StationOptions& o, double targetNm) {
+    const StationProfile* profile = o.profile();
     if (o.sim) {
-        auto station = std::make_unique<ChipStation>(o.chip.make(), targetNm, o.noiseSeed);
+        ChipSpec chip = o.chip.make();
+        if (profile) chip = chipOnStation(std::move(chip), *profile);
+        auto station = std::make_unique<ChipStation>(chip, targetNm, o.noiseSeed);
         if (o.voltageLimitOption->count()) station->setVoltageLimitV(o.voltageLimitV);
         station->setReadTimeS(o.readTimeUs * 1e-6);
         station->setDrift(o.drift.make(), o.drift.seed);
@@ -60,13 +84,16 @@ std::unique_ptr<Station> makeStation(const StationOptions& o, double targetNm) {
         if (o.boardPort.empty() || o.laserPort.empty() || o.laserModel.empty())
             throw UsageError("hardware needs --board PORT --laser PORT --laser-model M");
         devices::HardwareStationOptions h;
-        h.voltageLimitV = o.voltageLimitOption->count() ? o.voltageLimitV : -1;
-        h.watchdogMs = o.watchdogMs;
+        devices::BoardOptions boardOptions;
+        if (profile) devices::applyProfile(*profile, h, boardOptions);
+        if (o.voltageLimitOption->count()) h.voltageLimitV = o.voltageLimitV;
+        if (!profile || o.watchdogOption->count()) h.watchdogMs = o.watchdogMs;
         h.sweep = o.sweep == "stepped" ? devices::SpectrumSweep::Stepped : devices::SpectrumSweep::Swept;
         if (o.maxSpectrumPoints > 0) h.maxSpectrumPoints = o.maxSpectrumPoints;
         devices::LaserOptions laserOptions;
         laserOptions.pollInterval = std::chrono::milliseconds(2);  // a stepped spectrum polls "settled?" often
-        auto station = devices::HardwareStation::open(o.boardPort, o.laserPort, o.laserModel, h, {}, laserOptions);
+        auto station =
+            devices::HardwareStation::open(o.boardPort, o.laserPort, o.laserModel, h, boardOptions, laserOptions);
         if (!station->connectNote().empty()) std::cerr << "ringalign: " << station->connectNote() << "\n";
         station->setWavelengthNm(targetNm);
         return station;

@@ -32,6 +32,27 @@ double DetectorChain::thruVoltsPerTransmission() const {
 
 // ---------------------------------------------------------------- validation
 
+void validateDetector(const DetectorChain& d, const std::string& where) {
+    auto fail = [&](const std::string& what) { throw InputError(where + ": " + what); };
+    if (!(d.tapFraction > 0 && d.tapFraction <= 1)) fail("field 'detector.tap_fraction' must be in (0, 1]");
+    if (!(d.laserPowerMw > 0 && std::isfinite(d.laserPowerMw)))
+        fail("field 'detector.laser_power_mw' must be positive");
+    if (!(d.couplerLossDb >= 0 && std::isfinite(d.couplerLossDb)))
+        fail("field 'detector.coupler_loss_db' must be zero or positive");
+    if (!(d.responsivityAPerW > 0 && std::isfinite(d.responsivityAPerW)))
+        fail("field 'detector.responsivity_a_per_w' must be positive");
+    if (!(d.transimpedanceOhm > 0 && std::isfinite(d.transimpedanceOhm)))
+        fail("field 'detector.drop_transimpedance_ohm' must be positive");
+    if (!(d.thruTransimpedanceOhm > 0 && std::isfinite(d.thruTransimpedanceOhm)))
+        fail("field 'detector.thru_transimpedance_ohm' must be positive");
+    if (d.adcBits < 1 || d.adcBits > 24) fail("field 'detector.adc_bits' must be between 1 and 24");
+    if (!(d.adcFullScaleV > 0 && std::isfinite(d.adcFullScaleV)))
+        fail("field 'detector.adc_full_scale_v' must be positive");
+    if (d.samplesPerRead < 1 || d.samplesPerRead > 1 << 20)
+        fail("field 'detector.samples_per_read' must be between 1 and 1048576");
+    if (!(d.noiseFraction >= 0 && d.noiseFraction < 1)) fail("field 'detector.noise_fraction' must be in [0, 1)");
+}
+
 void ChipSpec::validate() const {
     const std::string where = name.empty() ? std::string("chip") : "chip '" + name + "'";
     design.validate();
@@ -59,24 +80,7 @@ void ChipSpec::validate() const {
     if (!(vMax > 0 && std::isfinite(vMax))) fail("field 'v_max' must be positive");
     if (!(voltageLimitV >= 0 && voltageLimitV <= vMax))
         fail("field 'voltage_limit_v' must be between 0 and v_max");
-    const DetectorChain& d = detector;
-    if (!(d.tapFraction > 0 && d.tapFraction <= 1)) fail("field 'detector.tap_fraction' must be in (0, 1]");
-    if (!(d.laserPowerMw > 0 && std::isfinite(d.laserPowerMw)))
-        fail("field 'detector.laser_power_mw' must be positive");
-    if (!(d.couplerLossDb >= 0 && std::isfinite(d.couplerLossDb)))
-        fail("field 'detector.coupler_loss_db' must be zero or positive");
-    if (!(d.responsivityAPerW > 0 && std::isfinite(d.responsivityAPerW)))
-        fail("field 'detector.responsivity_a_per_w' must be positive");
-    if (!(d.transimpedanceOhm > 0 && std::isfinite(d.transimpedanceOhm)))
-        fail("field 'detector.drop_transimpedance_ohm' must be positive");
-    if (!(d.thruTransimpedanceOhm > 0 && std::isfinite(d.thruTransimpedanceOhm)))
-        fail("field 'detector.thru_transimpedance_ohm' must be positive");
-    if (d.adcBits < 1 || d.adcBits > 24) fail("field 'detector.adc_bits' must be between 1 and 24");
-    if (!(d.adcFullScaleV > 0 && std::isfinite(d.adcFullScaleV)))
-        fail("field 'detector.adc_full_scale_v' must be positive");
-    if (d.samplesPerRead < 1 || d.samplesPerRead > 1 << 20)
-        fail("field 'detector.samples_per_read' must be between 1 and 1048576");
-    if (!(d.noiseFraction >= 0 && d.noiseFraction < 1)) fail("field 'detector.noise_fraction' must be in [0, 1)");
+    validateDetector(detector, where);
     if (!thermoOpticNmPerK.empty() && static_cast<int>(thermoOpticNmPerK.size()) != n)
         fail("field 'thermo_optic_nm_per_k' needs " + std::to_string(n) + " entries (one per ring), has " +
              std::to_string(thermoOpticNmPerK.size()));

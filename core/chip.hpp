@@ -65,6 +65,8 @@ std::vector<double> defaultThermoOpticNmPerK(const ChipSpec& chip);
 // The chain as a chip file's "detector" object (a session's calibration too),
 // and back: keys missing from `object` keep `base`'s values; InputError names the field.
 nlohmann::json detectorToJson(const DetectorChain& detector);
+// InputError "WHERE: field 'detector.KEY' ..." for a chain no instrument can have.
+void validateDetector(const DetectorChain& detector, const std::string& where);
 DetectorChain detectorFromJson(const nlohmann::json& object, const DetectorChain& base, const std::string& origin);
 
 ChipSpec chipFromJson(const std::string& jsonText, const std::string& origin = "chip");

@@ -407,20 +407,18 @@ Session sessionFromJson(const std::string& text, const std::string& origin) {
     return s;
 }
 
-void saveSession(const Session& session, const std::string& path) {
+void writeFileAtomically(const std::string& path, const std::string& text, const std::string& what) {
     struct stat st;
-    if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
-        throw InputError(path + ": cannot save session: is a directory");
-    const std::string text = sessionToJson(session);
+    if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw InputError(path + ": " + what + ": is a directory");
 
     // A unique temporary beside the target: rename(2) is atomic only within a file system.
     static std::atomic<unsigned> counter{0};
     const std::string tmp =
         path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter.fetch_add(1));
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0) throw InputError(systemError(path, "cannot save session: cannot create a temporary file"));
-    const auto fail = [&](const char* what) {
-        const std::string message = systemError(path, std::string("cannot save session: ") + what);
+    if (fd < 0) throw InputError(systemError(path, what + ": cannot create a temporary file"));
+    const auto fail = [&](const char* why) {
+        const std::string message = systemError(path, what + ": " + why);
         if (fd >= 0) ::close(fd);
         ::unlink(tmp.c_str());
         throw InputError(message);
@@ -428,12 +426,12 @@ void saveSession(const Session& session, const std::string& path) {
     if (!writeAll(fd, text.data(), text.size())) fail("write failed");
     if (::fsync(fd) != 0) fail("fsync failed");
     if (::close(fd) != 0) {
-        const std::string message = systemError(path, "cannot save session: close failed");
+        const std::string message = systemError(path, what + ": close failed");
         ::unlink(tmp.c_str());
         throw InputError(message);
     }
     if (::rename(tmp.c_str(), path.c_str()) != 0) {
-        const std::string message = systemError(path, "cannot save session: rename failed");
+        const std::string message = systemError(path, what + ": rename failed");
         ::unlink(tmp.c_str());
         throw InputError(message);
     }
@@ -443,6 +441,10 @@ void saveSession(const Session& session, const std::string& path) {
         ::fsync(dir);
         ::close(dir);
     }
+}
+
+void saveSession(const Session& session, const std::string& path) {
+    writeFileAtomically(path, sessionToJson(session), "cannot save session");
 }
 
 Session loadSession(const std::string& path) { return sessionFromJson(readWholeFile(path), path); }

@@ -77,6 +77,8 @@ Session sessionFromJson(const std::string& text, const std::string& origin);
 // over `path`. On any failure the old file at `path` is left as it was and
 // InputError names the path and the reason.
 void saveSession(const Session& session, const std::string& path);
+// The same for any text file (a station profile): InputError "PATH: WHAT: reason".
+void writeFileAtomically(const std::string& path, const std::string& text, const std::string& what);
 // Accepts a complete session file or a journal (recognised by its header line).
 Session loadSession(const std::string& path);
 

@@ -212,6 +212,14 @@ Spectrum HardwareStation::measureSwept(double startNm, double stopNm, int points
                          std::to_string(capacity) + " per sweep");
     const SweepSpeedRange speeds = laser_->sweepSpeedRange();
     plan.speedNmPerS = std::clamp(std::floor(plan.stepNm * options_.triggerRateHz * 10) / 10, speeds.min, speeds.max);
+    if (options_.sweepSpeedNmPerS > 0) {  // the profile's speed: the laser refuses one outside its range
+        plan.speedNmPerS = options_.sweepSpeedNmPerS;
+        if (plan.speedNmPerS / plan.stepNm > 1.5 * options_.triggerRateHz)
+            throw InputError("spectrum: a sweep at " + std::to_string(plan.speedNmPerS) + " nm/s with a step of " +
+                             std::to_string(plan.stepNm * 1e3) + " pm triggers the board faster than it captures (" +
+                             std::to_string(static_cast<int>(1.5 * options_.triggerRateHz)) +
+                             " pulses/s): slow the sweep or take fewer points");
+    }
     if (plan.speedNmPerS / plan.stepNm > 1.5 * options_.triggerRateHz)
         throw InputError("spectrum: a step of " + std::to_string(plan.stepNm * 1e3) +
                          " pm is too fine for the board's trigger rate at the laser's slowest sweep speed");
@@ -312,6 +320,17 @@ void HardwareStation::checkSweepLog(const SweepPlan& plan, int points, bool chec
                               formatted("%.4f", nm[i]) + " nm, the sweep settings put it at " +
                               formatted("%.4f", expected) + " nm");
     }
+}
+
+void applyProfile(const StationProfile& profile, HardwareStationOptions& options, BoardOptions& board) {
+    options.laserPowerMw = profile.laserPowerMw;
+    options.detector = profile.detector;
+    options.detector.laserPowerMw = profile.laserPowerMw;
+    options.voltageLimitV = profile.heaterLimitV;
+    options.watchdogMs = profile.watchdogMs;
+    options.maxSpectrumPoints = profile.sweepPoints;
+    options.sweepSpeedNmPerS = profile.sweepSpeedNmPerS;
+    board.samplesPerRead = profile.detector.samplesPerRead;
 }
 
 }  // namespace ringalign::devices

@@ -19,6 +19,7 @@
 #include "chip.hpp"  // DetectorChain: the calibration of readings to transmission
 #include "laser.hpp"
 #include "station.hpp"
+#include "station_profile.hpp"
 
 namespace ringalign::devices {
 
@@ -46,6 +47,9 @@ struct HardwareStationOptions {
     // conversions per pulse; PROTOCOL.md, Triggered capture).
     int samplesPerEdge = 4;
     double triggerRateHz = 10000;
+    // Swept: the laser's speed, nm/s; 0: the fastest whose pulses the board
+    // still captures at triggerRateHz (a station profile may set it).
+    double sweepSpeedNmPerS = 0;
     // Swept: the laser's log is checked at a few pulses when reading them
     // takes at most this long on its link; otherwise only its point count.
     double maxLogCheckSeconds = 0.5;
@@ -135,5 +139,10 @@ private:
     std::optional<SweepPlan> configuredSweep_;
     SpectrumProgress spectrumProgress_;  // the laser holds it: the same plan again is not re-sent
 };
+
+// A station profile on the options a station is opened with: the laser's
+// power, the detector chain and the board's averaging, the heater limit, the
+// watchdog, the points of a stepped spectrum and a swept one's speed.
+void applyProfile(const StationProfile& profile, HardwareStationOptions& options, BoardOptions& board);
 
 }  // namespace ringalign::devices
