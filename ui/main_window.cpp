@@ -47,6 +47,7 @@
 #include "log_file.hpp"
 #include "plot_export.hpp"
 #include "plots.hpp"
+#include "profile_picker.hpp"
 #include "sample_panel.hpp"
 #include "session_hdf5.hpp"
 #include "station_worker.hpp"
@@ -267,6 +268,24 @@ QWidget* MainWindow::buildControls() {
     hwForm->addRow("", refresh);
     stationTabs_->addTab(hwTab, "Hardware");
     stationLayout->addWidget(stationTabs_);
+    profilePicker_ = new ProfilePicker;
+    auto* profileForm = new QFormLayout;
+    profileForm->addRow("&Profile", profilePicker_);
+    stationLayout->addLayout(profileForm);
+    profilePicker_->setBaseline([this] {
+        StationProfile baseline;  // the built-in settings, with the limits the hardware tab holds now
+        baseline.heaterLimitV = std::max(0.01, voltageLimitSpin_->value());
+        baseline.watchdogMs = watchdogSpin_->value();
+        return baseline;
+    });
+    connect(profilePicker_, &ProfilePicker::profileChosen, this, [this](const std::optional<StationProfile>& p) {
+        if (!p) return;
+        voltageLimitSpin_->setValue(std::min(p->heaterLimitV, voltageLimitSpin_->maximum()));
+        watchdogSpin_->setValue(p->watchdogMs);
+    });
+    connect(profilePicker_, &ProfilePicker::problem, this, &MainWindow::showError);
+    connect(profilePicker_, &ProfilePicker::saved, this,
+            [this](const QString& path) { logLine(QString("Saved station profile to %1").arg(path)); });
 
     auto* connectRow = new QHBoxLayout;
     connectButton_ = makeButton("Connect", "connectButton", stationBox);
@@ -345,7 +364,10 @@ QWidget* MainWindow::buildControls() {
         updateControls();
         const quint64 seed = static_cast<quint64>(seedSpin_->value());
         const int pace = paceSpin_->value();
-        QMetaObject::invokeMethod(worker_, [w = worker_, seed, pace] { w->connectSimulator(QString(), seed, pace); });
+        QMetaObject::invokeMethod(worker_, [w = worker_, seed, pace, p = profilePicker_->profile()] {
+            w->setNextProfile(p);
+            w->connectSimulator(QString(), seed, pace);
+        });
     });
     connect(connectButton_, &QPushButton::clicked, this, [this] {
         if (stationTabs_->currentIndex() == 0) {
@@ -359,7 +381,8 @@ QWidget* MainWindow::buildControls() {
                       model = laserModel_->currentText();
         const double limitV = voltageLimitSpin_->value();
         const int watchdogMs = watchdogSpin_->value() > 0 ? std::max(watchdogSpin_->value(), kWatchdogMinMs) : 0;
-        QMetaObject::invokeMethod(worker_, [w = worker_, board, laser, model, limitV, watchdogMs] {
+        QMetaObject::invokeMethod(worker_, [w = worker_, board, laser, model, limitV, watchdogMs, p = profilePicker_->profile()] {
+            w->setNextProfile(p);
             w->connectHardware(board, laser, model, limitV, watchdogMs);
         });
     });
@@ -540,6 +563,7 @@ void MainWindow::loadSettings() {
     wafer_->selectDie(die.isEmpty() ? "A" : die);
     paceSpin_->setValue(settings.value("station/readTimeUs", paceSpin_->value()).toInt());
     voltageLimitSpin_->setMaximum(settings.value("station/dacFullScaleV", kDefaultDacFullScaleV).toDouble());
+    profilePicker_->restoreChoice();  // first: the limits as last shown (below) win over the profile's
     voltageLimitSpin_->setValue(settings.value("station/voltageLimitV", voltageLimitSpin_->maximum()).toDouble());
     watchdogSpin_->setValue(settings.value("station/watchdogMs", watchdogSpin_->value()).toInt());
     trafficCheck_->setChecked(settings.value("log/showTraffic", true).toBool());
@@ -622,7 +646,10 @@ void MainWindow::connectDemoDie(const QString& die) {
     updateControls();
     setState("Connecting…", "#b8860b");
     const int pace = paceSpin_->value();
-    QMetaObject::invokeMethod(worker_, [w = worker_, die, pace] { w->connectSimulator(die, 0, pace); });
+    QMetaObject::invokeMethod(worker_, [w = worker_, die, pace, p = profilePicker_->profile()] {
+        w->setNextProfile(p);
+        w->connectSimulator(die, 0, pace);
+    });
 }
 
 void MainWindow::setTargetNm(double nm) { targetSpin_->setValue(nm); }

@@ -38,6 +38,7 @@ class HoldCharts;
 class HeaterPanel;
 class SamplePanel;
 class PlotNavigator;
+class ProfilePicker;
 class StationWorker;
 class WaferMap;
 
@@ -172,6 +173,7 @@ private:
     QComboBox* laserModel_ = nullptr;
     QDoubleSpinBox* voltageLimitSpin_ = nullptr;  // passed at Connect
     QSpinBox* watchdogSpin_ = nullptr;
+    ProfilePicker* profilePicker_ = nullptr;  // the station profile used at Connect
     QPushButton* connectButton_ = nullptr;
     QPushButton* disconnectButton_ = nullptr;
     QLabel* stateLabel_ = nullptr;

@@ -28,7 +28,14 @@ double displayFsrNm(const Station& station) {
 // A laser sweep settles at every point: on hardware 10 pm steps, which still
 // resolve the 0.25 nm passband with ~25 points.
 // Hardware: swept spectra of 1601 points (a stepped one is capped at 401 by the station).
-int spectrumPoints(const Station& station) { return station.simulatedChip() ? kDisplayPoints : 1601; }
+// A station profile sets both span and points.
+int spectrumPoints(const Station& station, const std::optional<StationProfile>& profile) {
+    if (profile) return profile->sweepPoints;
+    return station.simulatedChip() ? kDisplayPoints : 1601;
+}
+double spectrumHalfWidthNm(const Station& station, const std::optional<StationProfile>& profile) {
+    return profile ? profile->sweepHalfWidthNm : spectrumSpanNm(displayFsrNm(station)) / 2;
+}
 }  // namespace
 
 QString trafficLogLine(const devices::TrafficLine& line) {
@@ -107,7 +114,8 @@ void StationWorker::attach(std::unique_ptr<Station> station, const QString& how)
         QMutexLocker lock(&stationMutex_);
         station_ = std::move(station);
     }
-    logLine(how);
+    profile_ = nextProfile_;
+    logLine(profile_ ? QString("%1 (station profile \"%2\")").arg(how, QString::fromStdString(profile_->name)) : how);
     emit connected(info());
 }
 
@@ -140,6 +148,7 @@ void StationWorker::connectSimulator(const QString& die, quint64 seed, int readP
     try {
         const FilterDesign design = loadDesign("paper5");  // the demo wafer's too
         ChipSpec spec = die.isEmpty() ? randomChip(seed, design) : demoDie(die.toStdString());
+        if (nextProfile_) spec = chipOnStation(std::move(spec), *nextProfile_);  // its detector chain, heater limit
         readPaceUs_.store(readPaceUs);
         modelDesign_ = design;
         attach(std::make_unique<ChipStation>(std::move(spec)),
@@ -164,11 +173,13 @@ void StationWorker::connectHardware(const QString& boardPort, const QString& las
                     .arg(watchdogMs > 0 ? QString("%1 ms").arg(watchdogMs) : QString("off")));
         readPaceUs_.store(0);
         devices::HardwareStationOptions options;
-        options.voltageLimitV = voltageLimitV;
+        devices::BoardOptions boardOptions;
+        if (nextProfile_) devices::applyProfile(*nextProfile_, options, boardOptions);
+        options.voltageLimitV = voltageLimitV;  // the window's fields (a profile filled them when chosen)
         options.watchdogMs = watchdogMs;
         options.traffic = [this](const devices::TrafficLine& line) { onTraffic(line); };
         auto station = devices::HardwareStation::open(boardPort.toStdString(), laserPort.toStdString(),
-                                                      laserModel.toStdString(), options);
+                                                      laserModel.toStdString(), options, boardOptions);
         const QString how = QString("Connected to board %1 and %2 laser %3; heaters limited to %4 V")
                                 .arg(boardPort, laserModel, laserPort)
                                 .arg(station->voltageLimitV(), 0, 'f', 3);
@@ -213,8 +224,9 @@ void StationWorker::measureSpectrum(double centerNm) {
         }
     } reset{hardware};
     try {
-        const double span = spectrumSpanNm(displayFsrNm(*station_));
-        Spectrum spectrum = station_->measureSpectrum(centerNm - span / 2, centerNm + span / 2, spectrumPoints(*station_));
+        const double halfWidth = spectrumHalfWidthNm(*station_, profile_);
+        Spectrum spectrum =
+            station_->measureSpectrum(centerNm - halfWidth, centerNm + halfWidth, spectrumPoints(*station_, profile_));
         flushTraffic();
         emit spectrumMeasured(spectrum, station_->voltagesV());
     } catch (const AlignmentAborted&) {
@@ -272,8 +284,9 @@ void StationWorker::align(double targetNm, const QString& method, const QString&
     options.targetNm = targetNm;
     options.sessionPath = sessionPath.toStdString();
     options.labels = labels;
-    options.spectrumHalfWidthNm = spectrumSpanNm(displayFsrNm(station)) / 2;
-    options.spectrumPoints = spectrumPoints(station);
+    options.profile = profile_ ? profileToJson(*profile_) : nlohmann::json();
+    options.spectrumHalfWidthNm = spectrumHalfWidthNm(station, profile_);
+    options.spectrumPoints = spectrumPoints(station, profile_);
     options.progress = [this](const AlignmentProgress& p) { observe(p); };
     bool faulted = false;
     qint64 returnedAtNs = -1;

@@ -16,6 +16,7 @@
 #include "alignment_run.hpp"
 #include "filter_design.hpp"
 #include "station.hpp"
+#include "station_profile.hpp"
 #include "transport.hpp"  // TrafficLine
 
 namespace ringalign::ui {
@@ -35,6 +36,10 @@ public:
     void setReadPaceUs(int us) { readPaceUs_.store(us); }
     // Thread-safe: whether the devices' lines go to traffic() (off: not even formatted).
     void setTrafficShown(bool shown) { trafficShown_.store(shown); }
+
+    // The station profile the next connect uses (none: the built-in settings);
+    // call in the worker's thread, just before connectSimulator/connectHardware.
+    void setNextProfile(const std::optional<StationProfile>& profile) { nextProfile_ = profile; }
 
 public slots:
     // die "A".."D", or empty for randomChip(seed) of the paper's design.
@@ -95,6 +100,9 @@ private:
     // wafer's (paper5); none on hardware, whose design the window is not told.
     std::optional<FilterDesign> modelDesign_;
     QString connectNote_;              // what the connect being attached changed (HardwareStation::connectNote)
+    // The profile of the station connected (recorded in its sessions, its
+    // spectra's span and points), and the one the next connect takes.
+    std::optional<StationProfile> profile_, nextProfile_;
     std::atomic<int> readPaceUs_{0};   // simulators: time one read takes, as on the board
     int snapshotIntervalMs_ = 33;
     // The run in progress (worker thread only).

@@ -69,6 +69,7 @@ void StationWorker::hold(double targetNm, double seconds, const QString& drift, 
     o.targetNm = targetNm;
     o.seconds = seconds;
     o.sessionPath = sessionPath.toStdString();
+    o.profile = profile_ ? profileToJson(*profile_) : nlohmann::json();
     o.alignment.fast.model.design = modelDesign_;
     o.hold.lockStarted = [&] { pending.state = "holding"; };
     o.lockEnded = [&] { lockEndedNs = runClock_.nsecsElapsed(); };
