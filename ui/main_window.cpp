@@ -30,8 +30,6 @@
 #include <QSplitter>
 #include <QStandardPaths>
 #include <QStatusBar>
-#include <QTabWidget>
-#include <QToolButton>
 #include <QVBoxLayout>
 #include <cmath>
 
@@ -49,10 +47,11 @@
 #include "plots.hpp"
 #include "profile_picker.hpp"
 #include "sample_panel.hpp"
+#include "station_panel.hpp"
+#include "status_panel.hpp"
 #include "session_hdf5.hpp"
 #include "station_worker.hpp"
 #include "transport.hpp"
-#include "wafer_map.hpp"
 
 // Q_INIT_RESOURCE may not be used inside a namespace; the .qrc lives in a static library.
 static void initRingAlignResources() { Q_INIT_RESOURCE(ringalign); }
@@ -62,12 +61,6 @@ namespace {
 
 constexpr int kMapPoints = 81;       // detuning map grid: fine enough to see the ridges, cheap at 30 Hz
 constexpr int kMaxRecentFiles = 8;
-constexpr double kDefaultDacFullScaleV = 3.0;  // the board's MAX509 at its 3 V reference (PROTOCOL.md)
-constexpr int kWatchdogMinMs = 50, kWatchdogMaxMs = 600000;  // what the board's WDOG accepts (0: off)
-
-QString formatFigure(double value, int decimals, const QString& unit) {
-    return std::isfinite(value) ? QString("%1 %2").arg(value, 0, 'f', decimals).arg(unit) : QString("—");
-}
 
 QPushButton* makeButton(const QString& text, const QString& name, QWidget* parent) {
     auto* button = new QPushButton(text, parent);
@@ -109,7 +102,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         if (partial.size() >= 2 && static_cast<int>(partial.size()) < total)
             spectrumPlot_->setAxisScale(QwtPlot::xBottom, partial.wavelengthNm.front(),
                                         partial.wavelengthNm.front() + (partial.wavelengthNm[1] - partial.wavelengthNm[0]) * (total - 1));
-        stageLabel_->setText(QString("spectrum: %1 of %2 points").arg(partial.size()).arg(total));
+        statusPanel_->setStage(QString("spectrum: %1 of %2 points").arg(partial.size()).arg(total));
         spectrumPlot_->replot();
     });
     connect(worker_, &StationWorker::failed, this, &MainWindow::onFailed);
@@ -156,7 +149,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
     buildMenus();
     loadSettings();
-    refreshPorts();
+    stationPanel_->refreshPorts();
     setState("Disconnected", "#777777");
     updateControls();
     logLine("RingAlign ready. Pick a die on the demo wafer or a hardware port, then Connect.");
@@ -188,117 +181,8 @@ QWidget* MainWindow::buildControls() {
     auto* panel = new QWidget;
     auto* layout = new QVBoxLayout(panel);
 
-    // Station
-    auto* stationBox = new QGroupBox("Station");
-    auto* stationLayout = new QVBoxLayout(stationBox);
-    stationTabs_ = new QTabWidget;
-    stationTabs_->setObjectName("stationTabs");
-
-    auto* simTab = new QWidget;
-    auto* simLayout = new QVBoxLayout(simTab);
-    wafer_ = new WaferMap;
-    simLayout->addWidget(wafer_, 1);
-    auto* simForm = new QFormLayout;
-    auto* randomRow = new QHBoxLayout;
-    seedSpin_ = new QSpinBox;
-    seedSpin_->setObjectName("seedSpin");
-    seedSpin_->setRange(1, 999999);
-    seedSpin_->setValue(1234);
-    seedSpin_->setToolTip("Seed of a randomly made chip (reproducible)");
-    auto* randomButton = makeButton("Random chip", "randomChipButton", simTab);
-    randomButton->setToolTip("Connect to a random chip of the paper's design made from the seed");
-    randomRow->addWidget(seedSpin_, 1);
-    randomRow->addWidget(randomButton);
-    simForm->addRow("Seed", randomRow);
-    paceSpin_ = new QSpinBox;
-    paceSpin_->setObjectName("paceSpin");
-    paceSpin_->setRange(0, 20000);
-    paceSpin_->setSingleStep(100);
-    paceSpin_->setValue(300);
-    paceSpin_->setSuffix(" µs");
-    paceSpin_->setToolTip("Time one simulated read takes (the paper's board: about a millisecond)");
-    simForm->addRow("Read time", paceSpin_);
-    simLayout->addLayout(simForm);
-    stationTabs_->addTab(simTab, "Simulator");
-
-    auto* hwTab = new QWidget;
-    auto* hwForm = new QFormLayout(hwTab);
-    boardPort_ = new QComboBox;
-    boardPort_->setObjectName("boardPort");
-    boardPort_->setEditable(true);
-    laserPort_ = new QComboBox;
-    laserPort_->setObjectName("laserPort");
-    laserPort_->setEditable(true);
-    laserModel_ = new QComboBox;
-    laserModel_->setObjectName("laserModel");
-    for (const std::string& model : devices::laserModelNames()) laserModel_->addItem(QString::fromStdString(model));
-    auto* refresh = new QToolButton;
-    refresh->setObjectName("refreshPorts");
-    refresh->setText("Refresh");
-    refresh->setToolTip("List the serial ports again");
-    connect(refresh, &QToolButton::clicked, this, &MainWindow::refreshPorts);
-    hwForm->addRow("Board port", boardPort_);
-    hwForm->addRow("Laser port", laserPort_);
-    hwForm->addRow("Laser model", laserModel_);
-    voltageLimitSpin_ = new QDoubleSpinBox;
-    voltageLimitSpin_->setObjectName("voltageLimitSpin");
-    voltageLimitSpin_->setRange(0, kDefaultDacFullScaleV);  // to the DAC's full scale, once a board told it
-    voltageLimitSpin_->setDecimals(2);
-    voltageLimitSpin_->setSingleStep(0.1);
-    voltageLimitSpin_->setValue(kDefaultDacFullScaleV);
-    voltageLimitSpin_->setSuffix(" V");
-    voltageLimitSpin_->setToolTip("Highest voltage any heater gets, whatever a method asks (the board's own "
-                                  "limit applies too; full scale: the board's limit only). Applied at Connect.");
-    hwForm->addRow("Heater limit", voltageLimitSpin_);
-    watchdogSpin_ = new QSpinBox;
-    watchdogSpin_->setObjectName("watchdogSpin");
-    watchdogSpin_->setRange(0, kWatchdogMaxMs);
-    watchdogSpin_->setSingleStep(1000);
-    watchdogSpin_->setValue(devices::HardwareStationOptions{}.watchdogMs);
-    watchdogSpin_->setSuffix(" ms");
-    watchdogSpin_->setSpecialValueText("off");
-    watchdogSpin_->setToolTip("The board switches every heater off when it hears nothing from this computer for "
-                              "this long while connected (a crash or a pulled cable leaves the chip unpowered). "
-                              "Longer than the laser takes to settle; 0: off. Applied at Connect.");
-    connect(watchdogSpin_, &QSpinBox::editingFinished, this, [this] {
-        // The board accepts 50 ms and more.
-        if (watchdogSpin_->value() > 0 && watchdogSpin_->value() < kWatchdogMinMs) watchdogSpin_->setValue(kWatchdogMinMs);
-    });
-    hwForm->addRow("Watchdog", watchdogSpin_);
-    hwForm->addRow("", refresh);
-    stationTabs_->addTab(hwTab, "Hardware");
-    stationLayout->addWidget(stationTabs_);
-    profilePicker_ = new ProfilePicker;
-    auto* profileForm = new QFormLayout;
-    profileForm->addRow("&Profile", profilePicker_);
-    stationLayout->addLayout(profileForm);
-    profilePicker_->setBaseline([this] {
-        StationProfile baseline;  // the built-in settings, with the limits the hardware tab holds now
-        baseline.heaterLimitV = std::max(0.01, voltageLimitSpin_->value());
-        baseline.watchdogMs = watchdogSpin_->value();
-        return baseline;
-    });
-    connect(profilePicker_, &ProfilePicker::profileChosen, this, [this](const std::optional<StationProfile>& p) {
-        if (!p) return;
-        voltageLimitSpin_->setValue(std::min(p->heaterLimitV, voltageLimitSpin_->maximum()));
-        watchdogSpin_->setValue(p->watchdogMs);
-    });
-    connect(profilePicker_, &ProfilePicker::problem, this, &MainWindow::showError);
-    connect(profilePicker_, &ProfilePicker::saved, this,
-            [this](const QString& path) { logLine(QString("Saved station profile to %1").arg(path)); });
-
-    auto* connectRow = new QHBoxLayout;
-    connectButton_ = makeButton("Connect", "connectButton", stationBox);
-    disconnectButton_ = makeButton("Disconnect", "disconnectButton", stationBox);
-    connectRow->addWidget(connectButton_);
-    connectRow->addWidget(disconnectButton_);
-    stationLayout->addLayout(connectRow);
-    stateLabel_ = new QLabel;
-    stateLabel_->setObjectName("stateLabel");
-    stateLabel_->setAlignment(Qt::AlignCenter);
-    stateLabel_->setWordWrap(true);
-    stationLayout->addWidget(stateLabel_);
-    layout->addWidget(stationBox, 1);
+    stationPanel_ = new StationPanel;
+    layout->addWidget(stationPanel_, 1);
 
     // Alignment
     auto* alignBox = new QGroupBox("Alignment");
@@ -334,59 +218,33 @@ QWidget* MainWindow::buildControls() {
     connect(samplePanel_, &SamplePanel::relabelSession, this, &MainWindow::relabelSession);
     layout->addWidget(samplePanel_);
 
-    // Status
-    auto* statusBox = new QGroupBox("Status");
-    auto* statusForm = new QFormLayout(statusBox);
-    auto makeStatus = [&](const QString& label, const QString& name) {
-        auto* value = new QLabel("—");
-        value->setObjectName(name);
-        value->setWordWrap(name == "errorLabel");  // only an error message may be long
-        value->setTextInteractionFlags(Qt::TextSelectableByMouse);
-        statusForm->addRow(label, value);
-        return value;
-    };
-    stageLabel_ = makeStatus("Stage", "stageLabel");
-    readsLabel_ = makeStatus("Reads", "readsLabel");
-    elapsedLabel_ = makeStatus("Elapsed", "elapsedLabel");
-    resultLabel_ = makeStatus("Result", "resultLabel");
-    passbandLabel_ = makeStatus("Passband", "passbandLabel");
-    centreLabel_ = makeStatus("Centre", "centreLabel");
-    bandLabel_ = makeStatus("1 dB band", "bandLabel");
-    errorLabel_ = makeStatus("Last error", "errorLabel");
-    errorLabel_->setStyleSheet("color: #b00020;");
-    layout->addWidget(statusBox);
+    statusPanel_ = new StatusPanel;
+    layout->addWidget(statusPanel_);
 
-    connect(paceSpin_, QOverload<int>::of(&QSpinBox::valueChanged), this, [this](int us) { worker_->setReadPaceUs(us); });
-    connect(wafer_, &WaferMap::dieClicked, this, [this](const QString& die) { connectDemoDie(die); });
-    connect(randomButton, &QPushButton::clicked, this, [this] {
+    connect(stationPanel_, &StationPanel::readPaceChanged, this, [this](int us) { worker_->setReadPaceUs(us); });
+    connect(stationPanel_, &StationPanel::demoDieRequested, this, &MainWindow::connectDemoDie);
+    connect(stationPanel_, &StationPanel::problem, this, &MainWindow::showError);
+    connect(stationPanel_, &StationPanel::log, this, &MainWindow::logLine);
+    connect(stationPanel_, &StationPanel::randomChipRequested, this, [this](quint64 seed) {
         if (running_ || busy_) return;
         busy_ = true;
         updateControls();
-        const quint64 seed = static_cast<quint64>(seedSpin_->value());
-        const int pace = paceSpin_->value();
-        QMetaObject::invokeMethod(worker_, [w = worker_, seed, pace, p = profilePicker_->profile()] {
+        const int pace = stationPanel_->readPaceUs();
+        QMetaObject::invokeMethod(worker_, [w = worker_, seed, pace, p = stationPanel_->profile()] {
             w->setNextProfile(p);
             w->connectSimulator(QString(), seed, pace);
         });
     });
-    connect(connectButton_, &QPushButton::clicked, this, [this] {
-        if (stationTabs_->currentIndex() == 0) {
-            connectDemoDie(wafer_->selectedDie());
-            return;
-        }
+    connect(stationPanel_, &StationPanel::hardwareRequested, this, [this](const HardwareRequest& r) {
         busy_ = true;
         updateControls();
         setState("Connecting…", "#b8860b");
-        const QString board = boardPort_->currentText().trimmed(), laser = laserPort_->currentText().trimmed(),
-                      model = laserModel_->currentText();
-        const double limitV = voltageLimitSpin_->value();
-        const int watchdogMs = watchdogSpin_->value() > 0 ? std::max(watchdogSpin_->value(), kWatchdogMinMs) : 0;
-        QMetaObject::invokeMethod(worker_, [w = worker_, board, laser, model, limitV, watchdogMs, p = profilePicker_->profile()] {
+        QMetaObject::invokeMethod(worker_, [w = worker_, r, p = stationPanel_->profile()] {
             w->setNextProfile(p);
-            w->connectHardware(board, laser, model, limitV, watchdogMs);
+            w->connectHardware(r.boardPort, r.laserPort, r.laserModel, r.voltageLimitV, r.watchdogMs);
         });
     });
-    connect(disconnectButton_, &QPushButton::clicked, this, [this] {
+    connect(stationPanel_, &StationPanel::disconnectRequested, this, [this] {
         const HeaterChoice choice = askAboutHeaters(this, heaterVoltagesNow(), "Disconnect");
         if (choice == HeaterChoice::Cancel) return;
         const bool keep = choice == HeaterChoice::Keep;
@@ -554,18 +412,7 @@ QStringList MainWindow::saveFigures(const QString& dir) {
 
 void MainWindow::loadSettings() {
     QSettings settings;
-    boardPort_->setCurrentText(settings.value("station/boardPort").toString());
-    laserPort_->setCurrentText(settings.value("station/laserPort").toString());
-    const int model = laserModel_->findText(settings.value("station/laserModel").toString());
-    laserModel_->setCurrentIndex(std::max(0, model));
-    stationTabs_->setCurrentIndex(settings.value("station/tab", 0).toInt() == 1 ? 1 : 0);
-    const QString die = settings.value("station/die", "A").toString();
-    wafer_->selectDie(die.isEmpty() ? "A" : die);
-    paceSpin_->setValue(settings.value("station/readTimeUs", paceSpin_->value()).toInt());
-    voltageLimitSpin_->setMaximum(settings.value("station/dacFullScaleV", kDefaultDacFullScaleV).toDouble());
-    profilePicker_->restoreChoice();  // first: the limits as last shown (below) win over the profile's
-    voltageLimitSpin_->setValue(settings.value("station/voltageLimitV", voltageLimitSpin_->maximum()).toDouble());
-    watchdogSpin_->setValue(settings.value("station/watchdogMs", watchdogSpin_->value()).toInt());
+    stationPanel_->loadSettings(settings);
     trafficCheck_->setChecked(settings.value("log/showTraffic", true).toBool());
     worker_->setTrafficShown(trafficCheck_->isChecked());
     targetSpin_->setValue(settings.value("align/targetNm", 1550.6).toDouble());
@@ -578,15 +425,7 @@ void MainWindow::loadSettings() {
 
 void MainWindow::saveSettings() const {
     QSettings settings;
-    settings.setValue("station/boardPort", boardPort_->currentText());
-    settings.setValue("station/laserPort", laserPort_->currentText());
-    settings.setValue("station/laserModel", laserModel_->currentText());
-    settings.setValue("station/tab", stationTabs_->currentIndex());
-    settings.setValue("station/die", wafer_->selectedDie());
-    settings.setValue("station/readTimeUs", paceSpin_->value());
-    settings.setValue("station/dacFullScaleV", voltageLimitSpin_->maximum());
-    settings.setValue("station/voltageLimitV", voltageLimitSpin_->value());
-    settings.setValue("station/watchdogMs", watchdogSpin_->value());
+    stationPanel_->saveSettings(settings);
     settings.setValue("log/showTraffic", trafficCheck_->isChecked());
     settings.setValue("align/targetNm", targetSpin_->value());
     settings.setValue("align/method", methodCombo_->currentData().toString());
@@ -615,38 +454,16 @@ std::vector<double> MainWindow::heaterVoltagesNow() {
     return volts;
 }
 
-void MainWindow::refreshPorts() {
-    const QString board = boardPort_->currentText(), laser = laserPort_->currentText();
-    boardPort_->clear();
-    laserPort_->clear();
-    try {
-        for (const auto& port : devices::listSerialPorts()) {
-            const QString label = QString::fromStdString(port.path);
-            const QString tip = QString::fromStdString(port.description);
-            boardPort_->addItem(label);
-            boardPort_->setItemData(boardPort_->count() - 1, tip, Qt::ToolTipRole);
-            laserPort_->addItem(label);
-            laserPort_->setItemData(laserPort_->count() - 1, tip, Qt::ToolTipRole);
-        }
-    } catch (const std::exception& e) {
-        logLine(QString("Could not list serial ports: %1").arg(e.what()));
-    }
-    // Keep what the user typed or chose (a pty path is never listed).
-    boardPort_->setCurrentText(board);
-    laserPort_->setCurrentText(laser);
-}
-
 // ---------------------------------------------------------------- actions
 
 void MainWindow::connectDemoDie(const QString& die) {
     if (running_ || busy_) return;
-    stationTabs_->setCurrentIndex(0);
-    wafer_->selectDie(die);
+    stationPanel_->chooseDie(die);
     busy_ = true;
     updateControls();
     setState("Connecting…", "#b8860b");
-    const int pace = paceSpin_->value();
-    QMetaObject::invokeMethod(worker_, [w = worker_, die, pace, p = profilePicker_->profile()] {
+    const int pace = stationPanel_->readPaceUs();
+    QMetaObject::invokeMethod(worker_, [w = worker_, die, pace, p = stationPanel_->profile()] {
         w->setNextProfile(p);
         w->connectSimulator(die, 0, pace);
     });
@@ -666,11 +483,7 @@ void MainWindow::startAlignment() {
     running_ = true;
     snapshotsApplied_ = 0;
     lastAbortLatencyMs_ = -1;
-    errorLabel_->setText("—");
-    resultLabel_->setText("running…");
-    passbandLabel_->setText("—");
-    centreLabel_->setText("—");
-    bandLabel_->setText("—");
+    statusPanel_->startRun("running…");
     resetRunPlots();
     updateControls();
     setState(QString("Aligning: %1").arg(station_.description), "#b8860b");
@@ -688,7 +501,7 @@ void MainWindow::abortAlignment() {
     if (!running_ && !measuring_) return;
     worker_->requestAbort();
     logLine("Abort requested");
-    stageLabel_->setText("aborting…");
+    statusPanel_->setStage("aborting…");
 }
 
 QString MainWindow::journalPathForNewRun() const {
@@ -803,20 +616,13 @@ void MainWindow::rebuildRecentMenu() {
 
 // ---------------------------------------------------------------- status
 
-QString MainWindow::statusError() const { return errorLabel_->text() == "—" ? QString() : errorLabel_->text(); }
+QString MainWindow::statusError() const { return statusPanel_->error(); }
 
-void MainWindow::setState(const QString& text, const QString& color) {
-    stateLabel_->setText(text);
-    stateLabel_->setStyleSheet(QString("QLabel { background: %1; color: white; border-radius: 4px; padding: 5px; "
-                                       "font-weight: bold; }")
-                                   .arg(color));
-}
+void MainWindow::setState(const QString& text, const QString& color) { stationPanel_->setState(text, color); }
 
 void MainWindow::updateControls() {
     const bool idle = !running_ && !busy_;
-    connectButton_->setEnabled(idle);
-    disconnectButton_->setEnabled(idle && station_.connected);
-    stationTabs_->setEnabled(idle);
+    stationPanel_->setIdle(idle, station_.connected);
     alignButton_->setEnabled(idle && station_.connected);
     measureButton_->setEnabled(idle && station_.connected);
     abortButton_->setEnabled(running_ || measuring_);
@@ -844,7 +650,7 @@ void MainWindow::onTraffic(const QStringList& lines) {
 
 void MainWindow::showError(const QString& what) {
     // One line in the status and the log: a fault never opens a dialog.
-    errorLabel_->setText(what);
+    statusPanel_->setError(what);
     logLine("ERROR: " + what);
     statusBar()->showMessage(what, 10000);
 }
@@ -868,10 +674,10 @@ void MainWindow::onConnected(const StationInfo& info) {
     heaterPanel_->setStation(info.ringCount, info.codeMax, info.vMaxV, info.voltageLimitV);
     heaterPanel_->showCodes(codes_);
     if (!info.connectNote.isEmpty()) {
-        errorLabel_->setText(info.connectNote);
+        statusPanel_->setError(info.connectNote);
         logLine(info.connectNote);
     }
-    if (!info.chip && info.vMaxV > 0) voltageLimitSpin_->setMaximum(info.vMaxV);  // this board's DAC full scale
+    if (!info.chip && info.vMaxV > 0) stationPanel_->setDacFullScaleV(info.vMaxV);  // this board's DAC full scale
     convergencePlot_->setReadingUnit(info.readingUnit);
     convergencePlot_->showPhaseError(info.chip.has_value());
     const QSignalBlocker bx(mapRingX_), by(mapRingY_);
@@ -956,9 +762,7 @@ void MainWindow::applySnapshot(const RunSnapshot& snapshot) {
         updateDetuningMap(codes_);
     }
     redrawTrajectory();
-    stageLabel_->setText(snapshot.stage.isEmpty() ? "—" : snapshot.stage);
-    readsLabel_->setText(QString::number(snapshot.reads));
-    elapsedLabel_->setText(QString("%1 s").arg(snapshot.elapsedS, 0, 'f', 2));
+    statusPanel_->setProgress(snapshot.stage, snapshot.reads, snapshot.elapsedS);
 }
 
 void MainWindow::repaintPlots() {
@@ -980,10 +784,10 @@ void MainWindow::onRunFinished(const RunOutcome& outcome) {
     }
     lastAbortLatencyMs_ = outcome.abortLatencyMs;
     if (outcome.aborted) {
-        resultLabel_->setText("aborted; heaters safe (0 V)");
+        statusPanel_->setResult("aborted; heaters safe (0 V)");
         logLine("Run aborted; heaters set to their safe state");
     } else if (!outcome.error.isEmpty()) {
-        resultLabel_->setText("failed; session so far kept");
+        statusPanel_->setResult("failed; session so far kept");
         showError(outcome.error);
     }
     if (station_.connected) setState(QString("Connected: %1").arg(station_.description), "#2e7d32");
@@ -1006,9 +810,7 @@ void MainWindow::resetRunPlots() {
     // The spectrum before the run stays, dimmed, for comparison.
     if (!spectrumPlot_->currentSpectrum().empty()) spectrumPlot_->setInitialSpectrum(spectrumPlot_->currentSpectrum());
     spectrumPlot_->setReferenceNm(running_ ? runTargetNm_ : targetSpin_->value());
-    stageLabel_->setText("—");
-    readsLabel_->setText("0");
-    elapsedLabel_->setText("0 s");
+    statusPanel_->clearProgress();
 }
 
 void MainWindow::appendReads(const std::vector<ReadRecord>& reads) {
@@ -1113,20 +915,7 @@ void MainWindow::showSession(const Session& session) {
     if (chip_ || station_.connected) updateDetuningMap(codes_);
     redrawTrajectory();
 
-    const PassbandMetrics& m = session.metricsAfter;
-    stageLabel_->setText(session.reads.empty() ? "—" : QString::fromStdString(session.reads.back().stage));
-    readsLabel_->setText(QString::number(session.reads.size()));
-    elapsedLabel_->setText(session.reads.empty() ? "—" : QString("%1 s").arg(session.reads.back().timeS, 0, 'f', 2));
-    const bool success = session.result.is_object() && session.result.value("success", false);
-    // A journal is a run that never reached its end, whatever its header says.
-    resultLabel_->setText(!session.complete ? "cut off" : success ? "aligned" : "not aligned");
-    passbandLabel_->setText(QString("IL %1, ripple %2")
-                                .arg(formatFigure(m.insertionLossDb, 2, "dB"), formatFigure(m.rippleDb, 2, "dB")));
-    centreLabel_->setText(formatFigure(m.centerNm, 3, "nm"));
-    bandLabel_->setText(formatFigure(m.bw1dbNm, 3, "nm"));
-    if (session.result.is_object() && session.result.contains("error") && session.result["error"].is_string() &&
-        !session.result["error"].get<std::string>().empty())
-        errorLabel_->setText(QString::fromStdString(session.result["error"].get<std::string>()));
+    statusPanel_->showSession(session);
     for (QwtPlot* plot : std::initializer_list<QwtPlot*>{spectrumPlot_, mapPlot_, heaterPlot_, convergencePlot_})
         plot->replot();
 }

@@ -20,7 +20,6 @@ class QLineEdit;
 class QPlainTextEdit;
 class QPushButton;
 class QSpinBox;
-class QTabWidget;
 class QMenu;
 class QwtPlot;
 
@@ -38,9 +37,9 @@ class HoldCharts;
 class HeaterPanel;
 class SamplePanel;
 class PlotNavigator;
-class ProfilePicker;
+class StationPanel;
+class StatusPanel;
 class StationWorker;
-class WaferMap;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -138,7 +137,6 @@ private:
     PlotNavigator* plotNavigator(QwtPlot* plot) const;
     void loadSettings();
     void saveSettings() const;
-    void refreshPorts();
     void updateControls();
     void setState(const QString& text, const QString& color);
     void logLine(const QString& line);
@@ -163,35 +161,14 @@ private:
     void showSession(const Session& session);
     double fsrNm() const;
 
-    // Station panel
-    QTabWidget* stationTabs_ = nullptr;
-    WaferMap* wafer_ = nullptr;
-    QSpinBox* seedSpin_ = nullptr;
-    QSpinBox* paceSpin_ = nullptr;
-    QComboBox* boardPort_ = nullptr;
-    QComboBox* laserPort_ = nullptr;
-    QComboBox* laserModel_ = nullptr;
-    QDoubleSpinBox* voltageLimitSpin_ = nullptr;  // passed at Connect
-    QSpinBox* watchdogSpin_ = nullptr;
-    ProfilePicker* profilePicker_ = nullptr;  // the station profile used at Connect
-    QPushButton* connectButton_ = nullptr;
-    QPushButton* disconnectButton_ = nullptr;
-    QLabel* stateLabel_ = nullptr;
+    StationPanel* stationPanel_ = nullptr;  // wafer, ports, profile, Connect, the state line
     // Alignment
     QDoubleSpinBox* targetSpin_ = nullptr;
     QComboBox* methodCombo_ = nullptr;
     QPushButton* alignButton_ = nullptr;
     QPushButton* abortButton_ = nullptr;
     QPushButton* measureButton_ = nullptr;
-    // Status
-    QLabel* stageLabel_ = nullptr;
-    QLabel* readsLabel_ = nullptr;
-    QLabel* elapsedLabel_ = nullptr;
-    QLabel* errorLabel_ = nullptr;
-    QLabel* resultLabel_ = nullptr;
-    QLabel* passbandLabel_ = nullptr;
-    QLabel* centreLabel_ = nullptr;
-    QLabel* bandLabel_ = nullptr;
+    StatusPanel* statusPanel_ = nullptr;    // stage, reads, result, figures, last error
     QPlainTextEdit* logPane_ = nullptr;
     QCheckBox* trafficCheck_ = nullptr;
     // Plots

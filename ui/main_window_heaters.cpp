@@ -7,6 +7,7 @@
 
 #include "heater_panel.hpp"
 #include "main_window.hpp"
+#include "status_panel.hpp"
 #include "plots.hpp"
 
 namespace ringalign::ui {
@@ -55,7 +56,7 @@ void MainWindow::showHeaterSetting(const HeaterSetting& s, const QString& what) 
         const QString note = QString("clamped to the heater limit %1 V: %2")
                                  .arg(station_.voltageLimitV, 0, 'f', 3)
                                  .arg(rings.join(", "));
-        errorLabel_->setText(note);
+        statusPanel_->setError(note);
         logLine(note);
         statusBar()->showMessage(note, 10000);
     }

@@ -14,6 +14,7 @@
 #include "heater_panel.hpp"
 #include "hold_run.hpp"
 #include "main_window.hpp"
+#include "status_panel.hpp"
 #include "plots.hpp"
 
 namespace ringalign::ui {
@@ -66,8 +67,7 @@ void MainWindow::startHold() {
     }
     runTargetNm_ = targetSpin_->value();
     running_ = true;
-    errorLabel_->setText("—");
-    resultLabel_->setText("holding…");
+    statusPanel_->startRun("holding…");
     holdCharts_->clear(station_.ringCount);
     if (auto* dock = findChild<QDockWidget*>("holdDock")) dock->show();
     updateControls();
@@ -119,7 +119,7 @@ void MainWindow::onHoldProgress(const HoldTrace& trace) {
         heaterPlot_->setVoltages(shownVoltagesV_);
     }
     if (!trace.state.isEmpty()) {
-        stageLabel_->setText(trace.state);
+        statusPanel_->setStage(trace.state);
         if (running_) setState(QString("%1: %2").arg(trace.state, station_.description), "#2e8b57");
     }
 }
@@ -130,7 +130,7 @@ void MainWindow::onHoldFinished(const HoldOutcome& outcome) {
     if (!outcome.voltagesV.empty()) shownVoltagesV_ = outcome.voltagesV;
     heaterPanel_->showVoltages(shownVoltagesV_);
     if (!outcome.error.isEmpty()) showError(outcome.error);
-    resultLabel_->setText(outcome.error.isEmpty() ? outcome.summary : "hold failed");
+    statusPanel_->setResult(outcome.error.isEmpty() ? outcome.summary : "hold failed");
     if (station_.connected) setState(QString("Connected: %1 (heaters as the hold left them)").arg(station_.description), "#2e8b57");
     updateControls();
     emit holdFinished(outcome.held);

@@ -9,6 +9,7 @@
 
 #include "log_file.hpp"
 #include "main_window.hpp"
+#include "station_panel.hpp"
 
 namespace ringalign::ui {
 
@@ -29,8 +30,8 @@ void MainWindow::buildRunMenus() {
         return action;
     };
     QMenu* station = menuBar()->addMenu("&Station");
-    add(station, connectButton_, QKeySequence(Qt::CTRL | Qt::Key_K));
-    add(station, disconnectButton_, QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_K));
+    add(station, stationPanel_->connectButton(), QKeySequence(Qt::CTRL | Qt::Key_K));
+    add(station, stationPanel_->disconnectButton(), QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_K));
     QMenu* alignment = menuBar()->addMenu("&Alignment");
     add(alignment, alignButton_, QKeySequence(Qt::CTRL | Qt::Key_Return));
     add(alignment, abortButton_, QKeySequence(Qt::Key_Escape));
