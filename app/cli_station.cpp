@@ -9,8 +9,8 @@ namespace ringalign::cli {
 
 CLI::Option* addProfileOption(CLI::App& c, std::string& name) {
     return c.add_option("--profile", name,
-                        "Station profile: a name saved in the window (" + profilesDirectory() +
-                            "/NAME.json) or a profile file. Sets the laser power, the detector chain, the spectra's "
+                        "Station profile: a name saved in the window (~/.local/share/RingAlign/RingAlign/profiles/"
+                        "NAME.json, under $XDG_DATA_HOME if set) or a profile file. Sets the laser power, the detector chain, the spectra's "
                             "span, points and sweep speed, the heater limit and the watchdog (--voltage-limit and "
                             "--watchdog-ms, when given, win); recorded in the session")
         ->type_name("NAME|FILE");
