@@ -59,7 +59,6 @@ static void initRingAlignResources() { Q_INIT_RESOURCE(ringalign); }
 namespace ringalign::ui {
 namespace {
 
-constexpr int kMapPoints = 81;       // detuning map grid: fine enough to see the ridges, cheap at 30 Hz
 constexpr int kMaxRecentFiles = 8;
 
 QPushButton* makeButton(const QString& text, const QString& name, QWidget* parent) {
@@ -295,6 +294,7 @@ QWidget* MainWindow::buildPlots() {
     mapLayout->addLayout(pairRow);
     mapLayout->addWidget(mapPlot_, 1);
     auto onPair = [this] {
+        worker_->setMapRings(mapRingX_->currentIndex(), mapRingY_->currentIndex());
         updateDetuningMap(codes_);
         redrawTrajectory();
         mapPlot_->replot();
@@ -689,6 +689,7 @@ void MainWindow::onConnected(const StationInfo& info) {
     }
     mapRingX_->setCurrentIndex(0);
     mapRingY_->setCurrentIndex(std::min(1, info.ringCount - 1));
+    worker_->setMapRings(mapRingX_->currentIndex(), mapRingY_->currentIndex());
     resetRunPlots();
     spectrumPlot_->clearSpectra();
     updateDetuningMap(codes_);
@@ -751,15 +752,15 @@ void MainWindow::onSnapshot(const RunSnapshot& snapshot) {
 }
 
 void MainWindow::applySnapshot(const RunSnapshot& snapshot) {
-    appendReads(snapshot.newReads);
+    // The physics (phases, live spectrum, map) came computed from the worker: here it is only drawn.
+    appendReads(snapshot.newReads, snapshot.newPhasesRad);
     if (!snapshot.codes.empty()) codes_ = snapshot.codes;
     if (!snapshot.voltagesV.empty()) heaterPlot_->setVoltages(snapshot.voltagesV);
-    if (chip_ && !codes_.empty()) {
-        // The simulator's true spectrum now; hardware cannot sweep the laser mid-run.
-        const double span = spectrumSpanNm(fsrNm());
-        spectrumPlot_->setCurrentSpectrum(
-            chip_->spectrum(runTargetNm_ - span / 2, runTargetNm_ + span / 2, livePoints_, codes_));
-        updateDetuningMap(codes_);
+    // The simulator's true spectrum now; hardware cannot sweep the laser mid-run.
+    if (!snapshot.liveSpectrum.empty()) spectrumPlot_->setCurrentSpectrum(snapshot.liveSpectrum);
+    if (snapshot.map && snapshot.mapRingX == mapRingX_->currentIndex() && snapshot.mapRingY == mapRingY_->currentIndex()) {
+        mapPlot_->setMap(*snapshot.map, snapshot.mapAlignedPower);
+        mapPlot_->setNote(QString("True phases at %1 nm; other rings as now").arg(runTargetNm_, 0, 'f', 3));
     }
     redrawTrajectory();
     statusPanel_->setProgress(snapshot.stage, snapshot.reads, snapshot.elapsedS);
@@ -813,17 +814,13 @@ void MainWindow::resetRunPlots() {
     statusPanel_->clearProgress();
 }
 
-void MainWindow::appendReads(const std::vector<ReadRecord>& reads) {
+void MainWindow::appendReads(const std::vector<ReadRecord>& reads, const std::vector<std::vector<double>>& phasesRad) {
     std::vector<double> drop, phaseError;
     drop.reserve(reads.size());
-    for (const ReadRecord& r : reads) {
-        drop.push_back(r.reading.drop);
-        if (chip_) {
-            std::vector<double> phases = chip_->ringPhasesRad(runTargetNm_, r.codes);
-            for (double& p : phases) p = wrapPhase(p);
-            phaseError.push_back(wrappedPhaseNorm(phases));
-            phaseHistory_.push_back(std::move(phases));
-        }
+    for (const ReadRecord& r : reads) drop.push_back(r.reading.drop);
+    for (const std::vector<double>& phases : phasesRad) {
+        phaseError.push_back(wrappedPhaseNorm(phases));
+        phaseHistory_.push_back(phases);
     }
     convergencePlot_->append(drop, phaseError);
 }
@@ -899,8 +896,14 @@ void MainWindow::showSession(const Session& session) {
     phaseHistory_.clear();
     std::vector<ReadRecord> reads;
     reads.reserve(session.reads.size());
-    for (const SessionRead& r : session.reads) reads.push_back({r.stage, r.codes, r.reading});
-    appendReads(reads);
+    std::vector<std::vector<double>> phases;  // a file's session: its chip's phases, once
+    for (const SessionRead& r : session.reads) {
+        reads.push_back({r.stage, r.codes, r.reading});
+        if (!chip_) continue;
+        phases.push_back(chip_->ringPhasesRad(runTargetNm_, r.codes));
+        for (double& p : phases.back()) p = wrapPhase(p);
+    }
+    appendReads(reads, phases);
     if (!session.reads.empty()) codes_ = session.reads.back().codes;
     if (session.result.is_object() && session.result.contains("codes") && session.result["codes"].is_array())
         codes_ = session.result["codes"].get<std::vector<double>>();

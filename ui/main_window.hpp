@@ -88,7 +88,7 @@ public:
     long trafficLines() const { return trafficLines_; }
     double lastAbortLatencyMs() const { return lastAbortLatencyMs_; }
     // Points of the simulator's live spectrum during a run (default 2001).
-    void setLiveSpectrumPoints(int points) { livePoints_ = points; }
+    void setLiveSpectrumPoints(int points) { worker_->setLiveSpectrumPoints(points); }
     // Feeds a snapshot to every plot as a run would, then repaints them now
     // (benchmark: the cost of one refresh).
     void applySnapshot(const RunSnapshot& snapshot);
@@ -155,7 +155,8 @@ private:
 
     // Plots from the current codes and read history.
     void resetRunPlots();
-    void appendReads(const std::vector<ReadRecord>& reads);
+    // The reads' drops, and (simulators) their wrapped ring phases, to the convergence plot and the trajectory.
+    void appendReads(const std::vector<ReadRecord>& reads, const std::vector<std::vector<double>>& phasesRad);
     void updateDetuningMap(const std::vector<double>& codes);
     void redrawTrajectory();
     void showSession(const Session& session);
@@ -189,7 +190,6 @@ private:
     int trafficBatches_ = 0;
     long trafficLines_ = 0;
     double lastAbortLatencyMs_ = -1;
-    int livePoints_ = kDisplayPoints;
     bool busy_ = false;                // a connect or sweep in flight
     bool measuring_ = false;           // Measure spectrum in flight: Abort stops it
     double runTargetNm_ = 0;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "chip.hpp"
+#include "detuning_map.hpp"
 #include "objective.hpp"
 #include "session.hpp"
 #include "spectrum.hpp"
@@ -44,6 +45,12 @@ struct RunSnapshot {
     std::vector<ReadRecord> newReads;  // since the previous snapshot
     std::vector<double> codes;         // applied now
     std::vector<double> voltagesV;     // applied now
+    // Simulators only, computed in the worker's thread (station_worker_view.cpp):
+    std::vector<std::vector<double>> newPhasesRad;  // each new read's wrapped ring phases at the target
+    Spectrum liveSpectrum;             // the true spectrum with the heaters as now
+    std::optional<DetuningMap> map;    // of rings mapRingX x mapRingY, the others as now
+    double mapAlignedPower = 1;
+    int mapRingX = -1, mapRingY = -1;
 };
 
 // The end of a run, a spectrum measurement or a connection attempt.

@@ -258,6 +258,7 @@ void StationWorker::emitSnapshot() {
     pending_.elapsedS = runClock_.elapsed() / 1000.0;
     pending_.codes = station_->codes();
     pending_.voltagesV = station_->voltagesV();
+    addSimulatorView(pending_);
     flushTraffic();
     emit snapshot(pending_);
     pending_.newReads.clear();
@@ -276,6 +277,7 @@ void StationWorker::align(double targetNm, const QString& method, const QString&
     station.clearAbort();
     abortRequestedAt_.store(-1);
     runReads_ = 0;
+    runTargetNm_ = targetNm;
     pending_ = RunSnapshot{};
     runClock_.start();
     snapshotClock_.start();

@@ -34,6 +34,10 @@ public:
     void setSnapshotIntervalMs(int ms) { snapshotIntervalMs_ = ms; }
     // Thread-safe: how long one simulated read takes from now on.
     void setReadPaceUs(int us) { readPaceUs_.store(us); }
+    // Thread-safe: the rings whose detuning map a simulator's snapshots carry,
+    // and the points of their live spectrum.
+    void setMapRings(int ringX, int ringY);
+    void setLiveSpectrumPoints(int points) { livePoints_.store(points); }
     // Thread-safe: whether the devices' lines go to traffic() (off: not even formatted).
     void setTrafficShown(bool shown) { trafficShown_.store(shown); }
 
@@ -90,6 +94,7 @@ private:
     StationInfo info() const;
     void observe(const AlignmentProgress& progress);
     void emitSnapshot();
+    void addSimulatorView(RunSnapshot& snapshot) const;  // station_worker_view.cpp
     void logLine(const QString& line);  // after the traffic before it
     void onTraffic(const devices::TrafficLine& line);  // any thread doing station I/O
     void flushTraffic();
@@ -108,6 +113,9 @@ private:
     // The run in progress (worker thread only).
     QElapsedTimer runClock_, snapshotClock_;
     RunSnapshot pending_;
+    double runTargetNm_ = 0;
+    std::atomic<int> mapRings_{1};      // ringX * 1024 + ringY; rings 1 and 2 to start
+    std::atomic<int> livePoints_{2001};  // kDisplayPoints
     long runReads_ = 0;
     std::atomic<qint64> abortRequestedAt_{-1};  // ns on runClock_, set from the GUI thread
     std::atomic<bool> trafficShown_{true};
@@ -127,5 +135,6 @@ constexpr int kMaxBufferedTraffic = 5000;  // the log pane's lines: more would s
 // (the passband and both neighbours' edges, as the paper's Fig. 12).
 double spectrumSpanNm(double fsrNm);
 constexpr int kDisplayPoints = 2001;
+constexpr int kMapPoints = 81;  // detuning map grid: fine enough to see the ridges, cheap at 30 Hz
 
 }  // namespace ringalign::ui

@@ -1,6 +1,7 @@
 // Time to refresh every plot of the main window with a 10,000-point drop and
 // through spectrum pair (initial and live), offscreen: the snapshot applied
-// (live spectrum computed, detuning map recomputed, reads appended) and all
+// (its live spectrum, detuning map and read phases drawn: the worker computes
+// them, here before the clock starts, as station_worker_view.cpp does) and all
 // four plots repainted. Goal: under 16 ms per refresh. Run by hand:
 //   QT_QPA_PLATFORM=offscreen build/tests/bench/bench_gui_refresh
 #include <QApplication>
@@ -15,6 +16,7 @@
 #include "chip.hpp"
 #include "main_window.hpp"
 #include "plots.hpp"
+#include "station_worker.hpp"  // kMapPoints
 
 using namespace ringalign;
 using namespace ringalign::ui;
@@ -80,6 +82,17 @@ int main(int argc, char** argv) {
         snapshot.stage = "bench";
         snapshot.codes = codes;
         for (double c : codes) snapshot.voltagesV.push_back(chip.voltageForCode(c));
+        // What the worker adds for a simulator (not the GUI thread's work, so not timed).
+        for (const ReadRecord& r : snapshot.newReads) {
+            std::vector<double> phases = chip.ringPhasesRad(1550.6, r.codes);
+            for (double& p : phases) p = wrapPhase(p);
+            snapshot.newPhasesRad.push_back(phases);
+        }
+        snapshot.liveSpectrum = chip.spectrum(1548.6, 1552.6, points, codes);
+        snapshot.map = computeDetuningMap(chip.response(), chip.ringPhasesRad(1550.6, codes), 0, 1, kMapPoints);
+        snapshot.mapAlignedPower = chip.response().alignedDropPower();
+        snapshot.mapRingX = 0;
+        snapshot.mapRingY = 1;
         const auto t0 = Clock::now();
         const double cpu0 = threadCpuMs();
         window.applySnapshot(snapshot);
