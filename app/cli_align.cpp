@@ -12,6 +12,7 @@
 #include "cli_app.hpp"
 #include "error.hpp"
 #include "hardware_station.hpp"
+#include "hold_run.hpp"  // sessionSettings
 
 namespace ringalign::cli {
 
@@ -21,6 +22,7 @@ struct AlignOptions : StationOptions {
     double targetNm = 0;
     std::string method = "fast";
     std::string sessionPath;
+    std::string startSession;
     SessionLabels labels;
     bool json = false;
     bool noModel = false;
@@ -29,15 +31,25 @@ struct AlignOptions : StationOptions {
     CLI::Option* spectrumPointsOption = nullptr;
 };
 
-// The filter's design as the engineer knows it, for fast's model stage: the
-// one given (--design), else what the simulated chip was made from (paper5 for
-// the demo wafer, the chip file's own); none on hardware without --design.
-std::optional<FilterDesign> modelDesign(const AlignOptions& o) {
-    if (o.noModel) return std::nullopt;
-    if (o.chip.designOption->count()) return loadDesign(o.chip.design);
-    if (!o.sim) return std::nullopt;
-    if (o.chip.fileOption->count()) return o.chip.make().design;
-    return loadDesign("paper5");  // the demo wafer's and a random chip's default design
+// What --start-session gives the re-targeting, or nothing (said on stderr)
+// when the session cannot predict the codes: a normal alignment follows.
+std::optional<RetargetOptions> retargetFrom(const AlignOptions& o, const Station& station) {
+    const double fullScaleV = station.voltageForCode(station.codeMax());
+    const SessionSettings s = sessionSettings(o.startSession, station.ringCount(), fullScaleV);
+    auto fallBack = [&](const std::string& why) {
+        std::cerr << "ringalign align: " << o.startSession << " " << why << "; aligning from scratch\n";
+        return std::nullopt;
+    };
+    if (s.calibration.empty()) return fallBack("holds no heater calibration");
+    if (!std::isfinite(s.targetNm)) return fallBack("holds no target wavelength");
+    const std::optional<FilterDesign> design = o.knownDesign();
+    if (!design) return fallBack("cannot be re-targeted without the filter's design (--design)");
+    RetargetOptions r;
+    r.startCodes = s.codes;
+    r.calibration = s.calibration;
+    r.fromTargetNm = s.targetNm;
+    r.design = *design;
+    return r;
 }
 
 void printText(const AlignmentRun& run) {
@@ -80,6 +92,10 @@ Command addAlignCommand(CLI::App& root) {
     c->add_option("--session", o->sessionPath,
                   "Session file to write (journaled to FILE.journal while the run goes on)")
         ->type_name("FILE");
+    c->add_option("--start-session", o->startSession,
+                  "Re-target from this aligned session: its final codes and heater calibration predict the codes "
+                  "at --target, then a short polish (without a calibration: a normal alignment)")
+        ->type_name("FILE");
     addSessionLabelOptions(*c, o->labels);
     c->add_flag("--json", o->json, "Print the result as one JSON object");
     c->add_option("--spectra", o->spectra,
@@ -115,7 +131,7 @@ Command addAlignCommand(CLI::App& root) {
                     AlignmentRunOptions options;
                     options.targetNm = o->targetNm;
                     options.alignment.method = methodFromName(o->method);
-                    options.alignment.fast.model.design = modelDesign(*o);
+                    options.alignment.fast.model.design = o->noModel ? std::nullopt : o->knownDesign();
                     options.sessionPath = o->sessionPath;
                     options.profile = o->profileRecord();
                     if (const StationProfile* profile = o->profile()) {  // its span and points, unless told
@@ -129,6 +145,7 @@ Command addAlignCommand(CLI::App& root) {
                     options.spectrumAfter = o->spectra != "none";
                     options.labels = o->labels;
                     std::unique_ptr<Station> station = makeStation(*o, o->targetNm);
+                    if (!o->startSession.empty()) options.retarget = retargetFrom(*o, *station);
                     const AlignmentRun run = runAlignment(*station, options);
                     if (o->json)
                         std::cout << run.toJson().dump() << std::endl;

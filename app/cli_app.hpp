@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -61,6 +62,7 @@ Command addPortsCommand(CLI::App& root);     // cli_ports.cpp
 Command addHoldCommand(CLI::App& root);      // cli_hold.cpp
 Command addApplyCommand(CLI::App& root);     // cli_apply.cpp
 Command addExportCommand(CLI::App& root);    // cli_export.cpp
+Command addCalibrateCommand(CLI::App& root); // cli_calibrate.cpp
 
 // Runs a command's body and turns its errors into the exit codes, printing
 // "ringalign <command>: <reason>": bad arguments or input file 2, a device or
@@ -120,6 +122,10 @@ struct StationOptions {
 
     // Adds the options in groups `sim` and `hw` (and --voltage-limit, --profile ungrouped).
     void addTo(CLI::App& command, const std::string& sim, const std::string& hw);
+    // The filter's design as the engineer knows it: the one given (--design),
+    // else what the simulated chip was made from (paper5 for the demo wafer,
+    // the chip file's own); none on hardware without --design.
+    std::optional<FilterDesign> knownDesign() const;
     // The --profile given, loaded once (InputError: exit 2); null without one.
     const StationProfile* profile() const;
     // The profile as the session records it: its JSON, or null.

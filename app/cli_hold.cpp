@@ -87,9 +87,10 @@ Command addHoldCommand(CLI::App& root) {
                     options.profile = o->profileRecord();
                     options.seconds = o->sim || o->secondsOption->count() ? o->seconds : 0;
                     if (!o->startSession.empty()) {
-                        const SessionSettings s = sessionSettings(o->startSession, station->ringCount());
+                        const double fullScaleV = station->voltageForCode(station->codeMax());
+                        const SessionSettings s = sessionSettings(o->startSession, station->ringCount(), fullScaleV);
                         options.startCodes = s.codes;
-                        options.hold.fullScalePhaseRad = s.fullScalePhaseRad;
+                        if (!s.calibration.empty()) options.hold.fullScalePhaseRad = s.calibration.fullScalePhaseRad(fullScaleV);
                     }
                     interrupted = 0;
                     std::signal(SIGINT, onInterrupt);

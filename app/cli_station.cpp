@@ -69,6 +69,13 @@ void StationOptions::addTo(CLI::App& c, const std::string& simGroup, const std::
     simFlag->excludes(board)->excludes(laser);
 }
 
+std::optional<FilterDesign> StationOptions::knownDesign() const {
+    if (chip.designOption->count()) return loadDesign(chip.design);
+    if (!sim) return std::nullopt;
+    if (chip.fileOption->count()) return chip.make().design;
+    return loadDesign("paper5");  // the demo wafer's and a random chip's default design
+}
+
 std::unique_ptr<Station> makeStation(const StationOptions& o, double targetNm) {
     const StationProfile* profile = o.profile();
     if (o.sim) {

@@ -27,6 +27,8 @@ const char* const kForms =
     "  ringalign align --target NM --board PORT --laser PORT --laser-model M\n"
     "                  [--method fast|paper] [--design D] [--session FILE] [--voltage-limit V] [--watchdog-ms MS]\n"
     "                  [--json]\n"
+    "  ringalign calibrate --target NM (--sim [chip options] | --board PORT --laser PORT --laser-model M\n"
+    "                  --design D) [--json]\n"
     "  ringalign study --trials N --seed S --method fast|paper --mode ideal|hardware\n"
     "                  [--design D | --designs random [--rings 2-12]] [--target NM]\n"
     "                  [--threads T] [--json]\n"
@@ -128,7 +130,8 @@ int main(int argc, char** argv) {
     addWindowOptions(root, gui);
     std::map<const CLI::App*, CommandBody> bodies;
     for (auto add : {addSpectrumCommand, addDesignCommand, addAlignCommand, addStudyCommand, addTablesCommand,
-                     addEmulateCommand, addPortsCommand, addHoldCommand, addApplyCommand, addExportCommand}) {
+                     addEmulateCommand, addPortsCommand, addHoldCommand, addApplyCommand, addExportCommand,
+                     addCalibrateCommand}) {
         const Command command = add(root);
         bodies[command.parser] = command.run;
     }

@@ -116,6 +116,7 @@ void FastRun::finish() {
     codes_ = obj_.codes();
     result_.codes = codes_;
     result_.finalReading = currentReading(true);
+    if (power_) result_.fullScalePhaseRad = slopeRad_;  // kept as the run's calibration
 }
 
 }  // namespace fast_detail

@@ -226,6 +226,9 @@ struct AlignmentResult {
     double seconds = 0;
     bool aborted = false;
     std::vector<StageSummary> stages;
+    // The phase each heater adds to its own ring at the top code, as the method
+    // estimated it on the way in (fast under the heater power law); empty: none.
+    std::vector<double> fullScalePhaseRad;
 };
 
 // Runs the chosen method. Throws DeviceError on a fault; on abort returns with

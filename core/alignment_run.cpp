@@ -51,6 +51,7 @@ json AlignmentRun::toJson() const {
                           {"codes_at_end", s.codesAtEnd},
                           {"drop_at_end", s.readingAtEnd.drop}});
     j["stages"] = stages;
+    j["calibration"] = calibration.empty() ? json(nullptr) : calibration.toJson();
     if (!chip.is_null()) {
         j["chip"] = chip;
         j["phase_error_rad"] = phaseErrorRad;
@@ -81,7 +82,7 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
         throw InputError("spectrum window: need a positive half width and at least 3 points");
 
     AlignmentRun run;
-    run.method = methodName(o.alignment.method);
+    run.method = o.retarget ? std::string("retarget") : methodName(o.alignment.method);
     run.targetNm = o.targetNm;
     run.station = station.description();
     const SimulatedChip* sim = station.simulatedChip();
@@ -120,7 +121,21 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
             header.metricsBefore = run.metricsBefore;
             sessionFileWrite([&] { journal->updateHeader(header); });
         }
-        run.result = align(station, o.alignment);
+        if (o.retarget) {
+            RetargetOptions r = *o.retarget;
+            r.toTargetNm = o.targetNm;
+            r.fullScaleV = station.voltageForCode(station.codeMax());
+            run.result = retarget(station, r);
+            run.calibration = r.calibration;  // carried on, so the new session keeps it
+        } else {
+            run.result = align(station, o.alignment);
+        }
+        if (!run.result.fullScalePhaseRad.empty()) {
+            // what the method learnt of the heaters, in volts (the crosstalk it did not measure)
+            run.calibration = Calibration::fromFullScalePhase(run.result.fullScalePhaseRad,
+                                                              station.voltageForCode(station.codeMax()));
+            run.calibration.reads = run.result.reads;
+        }
         if (run.result.aborted) {
             // the user asked to stop: heaters safe at once, no after-sweep to wait for
             station.safeState();

@@ -5,6 +5,7 @@
 // put the heaters in their safe state if the station faults.
 #include <functional>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -12,6 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "alignment.hpp"
+#include "calibration.hpp"
+#include "retarget.hpp"
 #include "error.hpp"
 #include "metrics.hpp"
 #include "session.hpp"  // SessionLabels
@@ -57,6 +60,9 @@ struct AlignmentRunOptions {
     double centreToleranceNm = 0.05;
     double maxRippleDb = 1.0;
     std::function<void(const AlignmentProgress&)> progress;  // optional
+    // Re-target from an aligned session instead of aligning (its toTargetNm
+    // and fullScaleV are set from the run): method "retarget".
+    std::optional<RetargetOptions> retarget;
 };
 
 struct AlignmentRun {
@@ -72,6 +78,9 @@ struct AlignmentRun {
     double phaseErrorRad = std::numeric_limits<double>::quiet_NaN();
     double dropShortfallDb = std::numeric_limits<double>::quiet_NaN();
     nlohmann::json chip;  // null on hardware
+    // The heater efficiencies the method estimated on the way in (crosstalk
+    // unknown); empty when it estimated none.
+    Calibration calibration;
 
     // success, reads, seconds, codes, voltages_v, metrics_before, metrics_after,
     // and for simulators chip and phase_error_rad; plus method, target_nm,

@@ -52,6 +52,20 @@ public:
         m.only_ = ring;
         return m;
     }
+    // The same model on the readings whose swept ring's own phase moved at most
+    // windowRad from the start (by the slopes in p); every other reading kept.
+    Model windowed(const Eigen::VectorXd& p, double windowRad) const {
+        Model m = *this;
+        m.active_.assign(in_.observations.size(), true);
+        for (size_t k = 0; k < in_.observations.size(); ++k) {
+            const Observation& o = in_.observations[k];
+            if (o.sweptRing < 0) continue;
+            const int j = o.sweptRing;
+            const double moved = std::exp(p[lay_.slope() + j]) * std::fabs(o.drive[j] - in_.startDrive[j]);
+            m.active_[k] = moved <= windowRad;
+        }
+        return m;
+    }
     Model(const FitInput& in) : in_(in), lay_{in.design.ringCount()} {
         const double maxDrop = std::max_element(in.observations.begin(), in.observations.end(),
                                                 [](const Observation& a, const Observation& b) {
@@ -85,7 +99,7 @@ public:
         r.resize(residualCount());
         for (size_t k = 0; k < in_.observations.size(); ++k) {
             const Observation& o = in_.observations[k];
-            if (only_ >= 0 && o.sweptRing != only_) {
+            if ((only_ >= 0 && o.sweptRing != only_) || (!active_.empty() && !active_[k])) {
                 r[2 * k] = r[2 * k + 1] = 0;
                 continue;
             }
@@ -130,6 +144,7 @@ private:
     Layout lay_;
     double sigmaDrop_ = 1, sigmaThru_ = 1;
     int only_ = -1;
+    std::vector<bool> active_;  // empty: every reading
 };
 
 struct LmResult {
@@ -252,6 +267,17 @@ LmResult fitFrom(const Model& model, Eigen::VectorXd p) {
     return levenbergMarquardt(model, fit.p, all, 200);
 }
 
+// From one start, the readings near the start first and then ever further
+// out along each sweep, so the fit follows the chip from where the filter is
+// aligned (and the start is right) instead of meeting the far readings' local minima.
+LmResult fitGrowing(const Model& model, Eigen::VectorXd p) {
+    for (double window : {0.5, 1.0, 2.0, 4.0}) {
+        const LmResult f = fitFrom(model.windowed(p, window), p);
+        if (std::isfinite(f.cost)) p = f.p;
+    }
+    return fitFrom(model, p);
+}
+
 }  // namespace
 
 FitOutput fitCalibration(const FitInput& in) {
@@ -280,6 +306,8 @@ FitOutput fitCalibration(const FitInput& in) {
     LmResult fit;
     for (const Eigen::VectorXd& start : starts) {
         LmResult f = fitFrom(model, start);
+        if (f.cost < fit.cost) fit = f;
+        f = fitGrowing(model, start);
         if (f.cost < fit.cost) fit = f;
     }
 

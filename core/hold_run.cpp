@@ -111,7 +111,12 @@ json HoldRun::toJson() const {
               {"noise_fraction", hold.noiseFraction},
               {"codes", hold.codes},
               {"voltages_v", voltagesV},
-              {"calibration", {{"full_scale_phase_rad", hold.fullScalePhaseRad}}}};
+              {"calibration", nullptr}};
+    if (!hold.fullScalePhaseRad.empty() && fullScaleV > 0) {
+        Calibration k = Calibration::fromFullScalePhase(hold.fullScalePhaseRad, fullScaleV);
+        k.reads = hold.calibrationReads;
+        j["calibration"] = k.toJson();
+    }
     if (!chip.is_null()) j["chip"] = chip;
     return j;
 }
@@ -126,6 +131,7 @@ HoldRun runHold(Station& station, const HoldRunOptions& o) {
     run.targetNm = o.targetNm;
     const SimulatedChip* sim = station.simulatedChip();
     if (sim) run.chip = json::parse(chipToJson(sim->spec()));
+    run.fullScaleV = station.voltageForCode(station.codeMax());
     ChipStation* chipStation = dynamic_cast<ChipStation*>(&station);
 
     Session header = sessionHeaderFor(station, o.labels, o.profile);
@@ -214,9 +220,10 @@ HoldRun runHold(Station& station, const HoldRunOptions& o) {
     return run;
 }
 
-SessionSettings sessionSettings(const std::string& sessionPath, int ringCount) {
+SessionSettings sessionSettings(const std::string& sessionPath, int ringCount, double fullScaleV) {
     const Session s = loadSession(sessionPath);
     SessionSettings out;
+    out.targetNm = s.targetNm;
     const json& r = s.result;
     if (r.is_object() && r.contains("codes") && r["codes"].is_array()) {
         for (const json& c : r["codes"]) {
@@ -234,10 +241,9 @@ SessionSettings sessionSettings(const std::string& sessionPath, int ringCount) {
         if (!(c >= 0 && std::isfinite(c))) throw InputError(sessionPath + ": heater codes must be zero or positive");
     if (r.is_object() && r.contains("calibration") && r["calibration"].is_object()) {
         const json& k = r["calibration"];
-        if (k.contains("full_scale_phase_rad") && k["full_scale_phase_rad"].is_array())
-            for (const json& v : k["full_scale_phase_rad"])
-                if (v.is_number()) out.fullScalePhaseRad.push_back(v.get<double>());
-        if (out.fullScalePhaseRad.size() != out.codes.size()) out.fullScalePhaseRad.clear();
+        if (k.contains("v2pi_v") || (k.contains("full_scale_phase_rad") && fullScaleV > 0))
+            out.calibration = calibrationFromJson(k, sessionPath + ": result field 'calibration'", fullScaleV);
+        if (out.calibration.ringCount() != static_cast<int>(out.codes.size())) out.calibration = {};
     }
     return out;
 }

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "alignment.hpp"
+#include "calibration.hpp"
 #include "hold.hpp"
 #include "session.hpp"  // SessionLabels
 #include "station.hpp"
@@ -49,6 +50,7 @@ struct HoldRun {
     double temperatureChangeK = std::numeric_limits<double>::quiet_NaN();
     double temperatureSpanK = std::numeric_limits<double>::quiet_NaN();
     nlohmann::json chip;         // null on hardware
+    double fullScaleV = 0;       // the heaters' voltage at the top code (the calibration's volts)
 
     bool held() const { return !hold.lost && !hold.aborted; }
     // seconds, reads (locked), total_reads (the alignment's too), reads_per_second, relocks, relock_events, fraction_within_0_2_db,
@@ -65,8 +67,11 @@ HoldRun runHold(Station& station, const HoldRunOptions& options);
 // alignment's); InputError when it has none, or (ringCount > 0) not one per ring.
 struct SessionSettings {
     std::vector<double> codes;
-    std::vector<double> fullScalePhaseRad;  // empty when the session has none
+    Calibration calibration;  // empty when the session has none
+    double targetNm = std::numeric_limits<double>::quiet_NaN();  // the session's target
 };
-SessionSettings sessionSettings(const std::string& sessionPath, int ringCount);
+// fullScaleV: the station's voltage at the top code, to read an older hold
+// session's calibration (its heaters' full-scale phases); 0: those are skipped.
+SessionSettings sessionSettings(const std::string& sessionPath, int ringCount, double fullScaleV = 0);
 
 }  // namespace ringalign

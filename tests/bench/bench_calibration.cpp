@@ -54,7 +54,10 @@ int main(int argc, char** argv) {
             if (startMode == "truth") {
                 station.setCodes(trulyAlignedCodes(chip, lambda));
             } else {
-                alignFast(station, FastOptions{});
+                FastOptions fast;
+                fast.model.design = c.design;
+                const AlignmentResult r = alignFast(station, fast);
+                o.fullScalePhaseGuessRad = r.fullScalePhaseRad;  // as `ringalign calibrate` does
             }
             if (station.alignedWithin(0.5)) ++alignedCount;
             const long before = station.readCount();

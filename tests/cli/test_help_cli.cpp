@@ -14,7 +14,7 @@ using ringalign::test::runRingalign;
 
 namespace {
 
-const char* const kCommands[] = {"spectrum", "design", "align", "study", "tables", "emulate", "ports", "hold", "apply"};
+const char* const kCommands[] = {"spectrum", "design", "align", "study", "tables", "emulate", "ports", "hold", "apply", "calibrate"};
 
 std::set<std::string> longOptions(const std::string& text) {
     std::set<std::string> found;

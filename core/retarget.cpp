@@ -1,0 +1,139 @@
+#include "retarget.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Dense>
+
+#include "error.hpp"
+#include "fast_run.hpp"  // parabolaVertex
+#include "filter_response.hpp"
+#include "run_scaffold.hpp"
+
+namespace ringalign {
+
+namespace {
+
+constexpr double kTwoPi = 2.0 * M_PI;
+
+void validate(const RetargetOptions& o, int rings) {
+    o.design.validate();
+    if (o.design.ringCount() != rings || static_cast<int>(o.startCodes.size()) != rings ||
+        o.calibration.ringCount() != rings)
+        throw InputError("re-targeting: the design, the start codes and the calibration need one entry per ring");
+    if (!(o.fullScaleV > 0) || !(o.fromTargetNm > 0) || !(o.toTargetNm > 0))
+        throw InputError("re-targeting: needs positive wavelengths and the heaters' full-scale voltage");
+}
+
+}  // namespace
+
+std::vector<double> predictRetargetCodes(const RetargetOptions& o, double codeMax, double codeLimit) {
+    const int n = o.design.ringCount();
+    validate(o, n);
+    const std::vector<double> fullScale = o.calibration.fullScalePhaseRad(o.fullScaleV);
+    const Eigen::MatrixXd x = o.calibration.hasCrosstalk() ? o.calibration.crosstalk : Eigen::MatrixXd::Identity(n, n);
+    const Eigen::MatrixXd inverse = x.inverse();
+    // a longer wavelength lowers every ring's round-trip phase by 2 pi dlambda / FSR: the heaters make it up
+    const double fsrNm = o.design.lambda0Nm * o.design.lambda0Nm / (o.design.ng * o.design.ringLengthUm * 1e3);
+    const double shiftRad = kTwoPi * (o.toTargetNm - o.fromTargetNm) / fsrNm;
+    Eigen::VectorXd own(n);
+    for (int j = 0; j < n; ++j) {
+        const double r = o.startCodes[j] / codeMax;
+        own[j] = fullScale[j] * r * r;
+    }
+    const double topDrive = codeLimit / codeMax;
+    // each ring's target phase may move by whole periods: the combination that
+    // keeps every heater in range with the least power
+    std::vector<double> best;
+    double bestPower = std::numeric_limits<double>::infinity();
+    const int choices = 3, combos = n <= 8 ? static_cast<int>(std::pow(choices, n)) : 1;
+    for (int m = 0; m < combos; ++m) {
+        Eigen::VectorXd want = Eigen::VectorXd::Constant(n, shiftRad);
+        for (int i = 0, c = m; i < n; ++i, c /= choices) want[i] += kTwoPi * (c % choices - 1);
+        const Eigen::VectorXd h = own + inverse * want;
+        std::vector<double> codes(n);
+        double power = 0;
+        bool ok = true;
+        for (int j = 0; j < n && ok; ++j) {
+            const double drive = h[j] / fullScale[j];
+            if (drive < -1e-9 || std::sqrt(std::max(drive, 0.0)) > topDrive + 1e-9) ok = false;
+            codes[j] = codeMax * std::sqrt(std::max(drive, 0.0));
+            power += drive;
+        }
+        if (ok && power < bestPower) bestPower = power, best = codes;
+    }
+    if (best.empty()) throw InputError("re-targeting: no heater setting reaches the new target within the limit");
+    return best;
+}
+
+AlignmentResult retarget(Objective& objective, const RetargetOptions& o) {
+    const int n = objective.ringCount();
+    validate(o, n);
+    const double codeMax = objective.codeMax();
+    // the limit as the station applies it
+    std::vector<double> probe(n, codeMax);
+    objective.setCodes(probe);
+    const std::vector<double> limits = objective.codes();
+    const double codeLimit = *std::min_element(limits.begin(), limits.end());
+    AlignmentResult result;
+    RunScaffold scaffold(objective, result);
+    scaffold.run([&] {
+        scaffold.beginStage("retarget-predict");
+        std::vector<double> codes = predictRetargetCodes(o, codeMax, codeLimit);
+        objective.setCodes(codes);
+        codes = objective.codes();
+        Reading here = objective.read();
+        scaffold.endStage(codes, here);
+        // the polish probes a quarter of a ring's half-width of phase either side
+        const FilterResponse response(o.design);
+        const double peak = response.alignedDropPower();
+        std::vector<double> phase(n, 0.0);
+        const std::vector<double> fullScale = o.calibration.fullScalePhaseRad(o.fullScaleV);
+        scaffold.beginStage("retarget-polish");
+        for (int pass = 0; pass < o.polishPasses; ++pass)
+            for (int i = 0; i < n; ++i) {
+                double lo = 0, hi = M_PI;
+                for (int k = 0; k < 40; ++k) {
+                    phase[i] = 0.5 * (lo + hi);
+                    (response.dropPower(phase) > 0.5 * peak ? lo : hi) = phase[i];
+                }
+                phase[i] = 0;
+                const double stepRad = 0.25 * lo / (pass + 1);
+                // phase per code at this setting: 2 s c / cmax^2
+                const double perCode = 2.0 * fullScale[i] * std::max(codes[i], 1.0) / (codeMax * codeMax);
+                const double step = std::max(1.0, std::round(stepRad / perCode));
+                std::vector<double> trial = codes;
+                trial[i] = std::max(0.0, codes[i] - step);
+                objective.setCodes(trial);
+                const double cLo = objective.codes()[i];
+                const double dLo = objective.read().drop;
+                trial[i] = std::min(codeLimit, codes[i] + step);
+                objective.setCodes(trial);
+                const double cHi = objective.codes()[i];
+                const double dHi = objective.read().drop;
+                // the vertex of the parabola through the three (of -drop: its minimum), within them
+                double best = codes[i];
+                if (cLo < codes[i] && codes[i] < cHi)
+                    best = fast_detail::parabolaVertex(cLo, codes[i], cHi, -dLo, -here.drop, -dHi);
+                else if (std::max(dLo, dHi) > here.drop)
+                    best = dLo > dHi ? cLo : cHi;
+                trial[i] = std::round(best);
+                if (trial[i] != codes[i]) {
+                    objective.setCodes(trial);
+                    const Reading r = objective.read();
+                    if (r.drop >= here.drop) {
+                        codes = objective.codes();
+                        here = r;
+                    }
+                }
+            }
+        objective.setCodes(codes);
+        result.codes = objective.codes();
+        result.finalReading = here;
+        scaffold.endStage(result.codes, here);
+    });
+    return result;
+}
+
+}  // namespace ringalign

@@ -1,0 +1,98 @@
+// `ringalign calibrate`: on a simulated two-ring chip, through the emulator
+// (real ptys, paced links), and its usage errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <unistd.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_run.hpp"
+
+using namespace ringalign::test;
+
+namespace {
+
+// v2pi and crosstalk printed against the chip's truth printed beside them.
+void expectNearTruth(const nlohmann::json& j) {
+    const nlohmann::json& c = j["calibration"];
+    const nlohmann::json& chip = j["chip"];
+    ASSERT_EQ(c["v2pi_v"].size(), chip["v2pi_v"].size());
+    for (size_t i = 0; i < c["v2pi_v"].size(); ++i) {
+        EXPECT_NEAR(c["v2pi_v"][i].get<double>() / chip["v2pi_v"][i].get<double>(), 1.0, 0.03);
+        EXPECT_GT(c["v2pi_uncertainty_v"][i].get<double>(), 0.0);
+        for (size_t k = 0; k < c["v2pi_v"].size(); ++k)
+            EXPECT_NEAR(c["crosstalk"][i][k].get<double>(), chip["crosstalk"][i][k].get<double>(), 0.01);
+    }
+    EXPECT_LE(j["reads"].get<long>(), 80 * static_cast<long>(c["v2pi_v"].size()));
+    EXPECT_EQ(c["reads"], j["reads"]);
+}
+
+}  // namespace
+
+TEST(CalibrateCli, SimulatedChipPrintsCalibrationNextToTheTruth) {
+    const CommandResult r = runRingalign("calibrate --sim --seed 21 --design tworing --target 1550 --json");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    expectNearTruth(j);
+    EXPECT_GT(j["alignment_reads"].get<long>(), 0);
+}
+
+TEST(CalibrateCli, TextOutputAndUsageErrors) {
+    const CommandResult text = runRingalign("calibrate --sim --seed 22 --design tworing --target 1550");
+    ASSERT_EQ(text.exitCode, 0) << text.err;
+    EXPECT_NE(text.out.find("ring 2  v2pi"), std::string::npos) << text.out;
+    const CommandResult none = runRingalign("calibrate --target 1550");
+    EXPECT_EQ(none.exitCode, 2);
+    EXPECT_NE(none.err.find("choose a station"), std::string::npos) << none.err;
+    const CommandResult noDesign =
+        runRingalign("calibrate --target 1550 --board /tmp/none-a --laser /tmp/none-b --laser-model santec-tsl570");
+    EXPECT_EQ(noDesign.exitCode, 2);
+    EXPECT_NE(noDesign.err.find("--design"), std::string::npos) << noDesign.err;
+}
+
+namespace {
+
+std::string tempPath(const std::string& name) {
+    return "/tmp/ringalign-calibrate-" + std::to_string(::getpid()) + "-" + name;
+}
+
+}  // namespace
+
+// align reports fast's heater estimate under `calibration` (crosstalk unknown:
+// null) and the session keeps it; --start-session then re-targets from it.
+TEST(CalibrateCli, AlignKeepsItsCalibrationAndReTargetsFromTheSession) {
+    const std::string session = tempPath("aligned.json");
+    const CommandResult a = runRingalign("align --sim --seed 21 --design tworing --target 1550 --spectra none --json --session " +
+                                         shellQuote(session));
+    ASSERT_EQ(a.exitCode, 0) << a.err;
+    const nlohmann::json j = nlohmann::json::parse(a.out);
+    ASSERT_TRUE(j["calibration"].is_object()) << a.out;
+    EXPECT_TRUE(j["calibration"]["crosstalk"].is_null());
+    for (size_t i = 0; i < 2; ++i)
+        EXPECT_NEAR(j["calibration"]["v2pi_v"][i].get<double>() / j["chip"]["v2pi_v"][i].get<double>(), 1.0, 0.1);
+
+    const CommandResult r = runRingalign("align --sim --seed 21 --design tworing --target 1550.6 --spectra none --json "
+                                         "--start-session " + shellQuote(session));
+    ASSERT_EQ(r.exitCode, 0) << r.err << r.out;
+    const nlohmann::json k = nlohmann::json::parse(r.out);
+    EXPECT_EQ(k["method"], "retarget");
+    EXPECT_LE(k["reads"].get<long>(), 10 * 2);
+    EXPECT_LT(k["drop_shortfall_db"].get<double>(), 0.2);
+    EXPECT_TRUE(k["calibration"].is_object()) << "the calibration is carried on";
+    std::remove(session.c_str());
+}
+
+TEST(CalibrateCli, StartSessionWithoutCalibrationSaysSoThenAligns) {
+    const std::string session = tempPath("paper.json");
+    // the paper method estimates no heater efficiency: its session holds no calibration
+    const CommandResult a = runRingalign("align --sim --seed 23 --design tworing --target 1550 --method paper --spectra none "
+                                         "--session " + shellQuote(session));
+    ASSERT_NE(a.exitCode, 2) << a.err;
+    const CommandResult r = runRingalign("align --sim --seed 23 --design tworing --target 1550.4 --spectra none --json "
+                                         "--start-session " + shellQuote(session));
+    EXPECT_NE(r.err.find("holds no heater calibration; aligning from scratch"), std::string::npos) << r.err;
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["method"], "fast");
+    std::remove(session.c_str());
+}
