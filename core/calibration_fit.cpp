@@ -121,6 +121,18 @@ public:
         return r.allFinite();
     }
 
+    // Holds a step within what the heaters are specified for: slopes in the
+    // range fast searches, crosstalk as heat does it (a heater warms its
+    // neighbours, never by more than its own ring).
+    void project(Eigen::VectorXd& p) const {
+        const int n = lay_.n;
+        for (int j = 0; j < n; ++j)
+            p[lay_.slope() + j] = std::clamp(p[lay_.slope() + j], std::log(in_.minSlopeRad), std::log(in_.maxSlopeRad));
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j)
+                if (i != j) p[lay_.crosstalkIndex(i, j)] = std::clamp(p[lay_.crosstalkIndex(i, j)], -0.05, 1.0);
+    }
+
     bool jacobian(const Eigen::VectorXd& p, const Eigen::VectorXd& r0, Eigen::MatrixXd& J) const {
         J.resize(r0.size(), p.size());
         Eigen::VectorXd q = p, r;
@@ -172,6 +184,7 @@ LmResult levenbergMarquardt(const Model& model, Eigen::VectorXd p, const std::ve
             for (int k = 0; k < p.size(); ++k) B(k, k) = free[k] ? A(k, k) * (1 + lambda) + 1e-12 : 1.0;
             const Eigen::VectorXd step = B.ldlt().solve(-g);
             Eigen::VectorXd q = p + step;
+            model.project(q);
             Eigen::VectorXd rq;
             if (step.allFinite() && model.residuals(q, rq) && rq.squaredNorm() < cost) {
                 const double gain = cost - rq.squaredNorm();

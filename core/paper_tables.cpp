@@ -109,11 +109,31 @@ PaperTables computePaperTables(const PaperTablesOptions& o) {
 
     // Table III: die B from its initial state at each reference.
     std::vector<double> il, fsr, bw1, bw3;
+    AlignmentRun previous;
+    double previousNm = 0;
     for (int k = 0; k < 8; ++k) {
         const double reference = std::round((1547.2 + 0.3 * k) * 100.0) / 100.0;
         char label[32];
         std::snprintf(label, sizeof label, "%.2f", reference);
-        const TableRow row = rowFor(label, reference, alignDie("B", reference, 1, o, station, owner));
+        AlignmentRun run;
+        if (o.retargetTable3 && k > 0 && !previous.calibration.empty() && previous.success) {
+            AlignmentRunOptions step;
+            step.targetNm = reference;
+            step.spectrumPoints = o.spectrumPoints;
+            RetargetOptions r;
+            r.startCodes = previous.result.codes;
+            r.calibration = previous.calibration;
+            r.fromTargetNm = previousNm;
+            r.design = loadDesign("paper5");  // the demo wafer's design
+            step.retarget = r;
+            station->setWavelengthNm(reference);
+            run = runAlignment(*station, step);
+        } else {
+            run = alignDie("B", reference, 1, o, station, owner);
+        }
+        const TableRow row = rowFor(label, reference, run);
+        previous = run;
+        previousNm = reference;
         t.table3.push_back(row);
         il.push_back(row.metrics.insertionLossDb);
         fsr.push_back(row.metrics.fsrNm);
@@ -177,10 +197,12 @@ std::string PaperTables::toText() const {
             s.bw3dbNm.min, s.bw3dbNm.std);
     }
     add("\nTABLE III  Filter properties as the reference wavelength is tuned (chip B)\n");
-    add("%-10s %10s %10s %8s %8s %8s %8s\n", "Ref (nm)", "Centre", "IL (dB)", "FSR", "1 dB bw", "3 dB bw", "aligned");
+    add("%-10s %10s %10s %8s %8s %8s %8s %8s\n", "Ref (nm)", "Centre", "IL (dB)", "FSR", "1 dB bw", "3 dB bw", "aligned",
+        "reads");
     for (const TableRow& r : table3)
-        add("%-10s %10.2f %10.2f %8.2f %8.2f %8.2f %8s\n", r.label.c_str(), r.metrics.centerNm,
-            r.metrics.insertionLossDb, r.metrics.fsrNm, r.metrics.bw1dbNm, r.metrics.bw3dbNm, r.success ? "yes" : "no");
+        add("%-10s %10.2f %10.2f %8.2f %8.2f %8.2f %8s %8ld\n", r.label.c_str(), r.metrics.centerNm,
+            r.metrics.insertionLossDb, r.metrics.fsrNm, r.metrics.bw1dbNm, r.metrics.bw3dbNm, r.success ? "yes" : "no",
+            r.reads);
     const SummaryStats* cols[] = {&table3InsertionLossDb, &table3FsrNm, &table3Bw1dbNm, &table3Bw3dbNm};
     const char* names[] = {"Mean", "Min", "Max", "Std. Dev"};
     for (int k = 0; k < 4; ++k) {

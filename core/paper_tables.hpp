@@ -3,8 +3,9 @@
 // I   final filter properties of dies A-D aligned at 1547.6, 1548.8, 1550.6, 1552.0 nm;
 // II  50 repeated alignments of die C at 1550.6 nm (from the same initial
 //     state, different detector noise): mean/max/min/std after each stage;
-// III die B aligned at 1547.2 ... 1549.3 nm in 0.3 nm steps, back to the
-//     initial state between alignments.
+// III die B aligned at 1547.2 ... 1549.3 nm in 0.3 nm steps: the paper went
+//     back to the initial state between alignments; with a calibration (fast)
+//     each step re-targets from the one before (retargetTable3).
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,6 +41,10 @@ struct PaperTablesOptions {
     int spectrumPoints = 3001;
     // The dies' nearest-neighbour crosstalk instead of their own (setNearestNeighbourCrosstalk).
     std::optional<double> crosstalk;
+    // Table III: each step after the first re-targets from the step before
+    // (its codes and the calibration the method estimated, core/retarget.hpp)
+    // where the method estimates one (fast); else every step from the initial state.
+    bool retargetTable3 = true;
 };
 
 struct PaperTables {

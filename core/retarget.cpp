@@ -7,7 +7,7 @@
 #include <Eigen/Dense>
 
 #include "error.hpp"
-#include "fast_run.hpp"  // parabolaVertex
+#include "align_fast_detail.hpp"  // fitInverseSinusoid
 #include "filter_response.hpp"
 #include "run_scaffold.hpp"
 
@@ -99,25 +99,31 @@ AlignmentResult retarget(Objective& objective, const RetargetOptions& o) {
                     (response.dropPower(phase) > 0.5 * peak ? lo : hi) = phase[i];
                 }
                 phase[i] = 0;
-                const double stepRad = 0.25 * lo / (pass + 1);
+                // probes half a half-width of phase either side (narrower on the second pass)
+                const double stepRad = 0.5 * lo / (pass + 1);
                 // phase per code at this setting: 2 s c / cmax^2
                 const double perCode = 2.0 * fullScale[i] * std::max(codes[i], 1.0) / (codeMax * codeMax);
                 const double step = std::max(1.0, std::round(stepRad / perCode));
                 std::vector<double> trial = codes;
-                trial[i] = std::max(0.0, codes[i] - step);
-                objective.setCodes(trial);
-                const double cLo = objective.codes()[i];
-                const double dLo = objective.read().drop;
-                trial[i] = std::min(codeLimit, codes[i] + step);
-                objective.setCodes(trial);
-                const double cHi = objective.codes()[i];
-                const double dHi = objective.read().drop;
-                // the vertex of the parabola through the three (of -drop: its minimum), within them
+                auto phaseAt = [&](double c) { return fullScale[i] * (c / codeMax) * (c / codeMax); };
+                std::vector<double> theta = {phaseAt(codes[i])}, drop = {here.drop};
+                for (double c : {codes[i] - step, codes[i] + step}) {
+                    trial[i] = std::clamp(c, 0.0, codeLimit);
+                    objective.setCodes(trial);
+                    const double applied = objective.codes()[i];
+                    if (applied == codes[i]) continue;
+                    theta.push_back(phaseAt(applied));
+                    drop.push_back(objective.read().drop);
+                }
+                // along one ring 1/drop is exactly a sinusoid of its phase: three
+                // readings fix it, and its peak is where the ring is on resonance
                 double best = codes[i];
-                if (cLo < codes[i] && codes[i] < cHi)
-                    best = fast_detail::parabolaVertex(cLo, codes[i], cHi, -dLo, -here.drop, -dHi);
-                else if (std::max(dLo, dHi) > here.drop)
-                    best = dLo > dHi ? cLo : cHi;
+                const fast_detail::InverseSinusoid fit = fast_detail::fitInverseSinusoid(theta, drop);
+                if (theta.size() >= 3 && fit.ok) {
+                    double target = fit.bestPhaseRad();
+                    target += 2 * M_PI * std::round((theta[0] - target) / (2 * M_PI));  // the period it is in
+                    if (target >= 0) best = std::clamp(codeMax * std::sqrt(target / fullScale[i]), 0.0, codeLimit);
+                }
                 trial[i] = std::round(best);
                 if (trial[i] != codes[i]) {
                     objective.setCodes(trial);

@@ -5,7 +5,8 @@
 // the FSR); the heaters' own phases that make it are that through the inverse
 // crosstalk matrix (the identity when the crosstalk is unknown), each heater's
 // phase 2 pi (V / v2pi)^2. A short polish follows: per ring, three readings
-// across the predicted setting and the parabola's vertex.
+// across the predicted setting fix the exact sinusoid of 1/drop along the
+// ring's phase, and the ring moves to its peak.
 #include <vector>
 
 #include "alignment.hpp"

@@ -10,6 +10,8 @@
 #include "calibration_test_support.hpp"
 #include "chip_station.hpp"
 #include "error.hpp"
+#include "paper_tables.hpp"
+#include "retarget.hpp"
 
 using namespace ringalign;
 using namespace ringalign::test;
@@ -127,4 +129,47 @@ TEST(Calibration, RefusesBadOptions) {
     options.fullScaleV = 3.0;
     options.design = loadDesign("paper5");
     EXPECT_THROW(measureCalibration(station, options), InputError);  // 5 rings for 2
+}
+
+// With the chip's own calibration, the predicted codes put the filter on the
+// new target: the prediction is the physics, not the polish.
+TEST(Retarget, PredictionThroughTheInverseCrosstalkLandsOnTheNewTarget) {
+    const FilterDesign design = loadDesign("tworing");
+    for (double nearest : {0.0, 0.4}) {
+        const ChipSpec chip = crosstalkChip(41, design, nearest);
+        const SimulatedChip sim(chip);
+        RetargetOptions o;
+        o.startCodes = trulyAlignedCodes(chip, 1550.0);
+        ASSERT_FALSE(o.startCodes.empty());
+        o.calibration.v2piV = chip.v2piV;
+        o.calibration.crosstalk = chip.crosstalk;
+        o.fromTargetNm = 1550.0;
+        o.toTargetNm = 1550.5;
+        o.design = design;
+        o.fullScaleV = chip.vMax;
+        const std::vector<double> codes = predictRetargetCodes(o, chip.codeMax(), chip.codeMax());
+        EXPECT_LT(sim.dropShortfallDb(1550.5, codes), 0.5) << "crosstalk " << nearest;
+        // without the crosstalk the prediction misses by what the neighbours add
+        if (nearest > 0) {
+            RetargetOptions blind = o;
+            blind.calibration.crosstalk.resize(0, 0);
+            const std::vector<double> off = predictRetargetCodes(blind, chip.codeMax(), chip.codeMax());
+            EXPECT_GT(sim.dropShortfallDb(1550.5, off), sim.dropShortfallDb(1550.5, codes) + 0.5);
+        }
+    }
+}
+
+TEST(Retarget, TableThreeStepsReTargetWithinTenReadsPerRing) {
+    PaperTablesOptions o;
+    o.method = AlignmentMethod::Fast;
+    o.repeatTrials = 1;
+    o.spectrumPoints = 801;
+    const PaperTables t = computePaperTables(o);
+    ASSERT_EQ(t.table3.size(), 8u);
+    EXPECT_TRUE(t.table3[0].success);
+    for (size_t k = 1; k < t.table3.size(); ++k) {
+        EXPECT_TRUE(t.table3[k].success) << t.table3[k].label;
+        EXPECT_LE(t.table3[k].reads, 10 * 5) << t.table3[k].label;
+    }
+    EXPECT_NE(t.toText().find("reads"), std::string::npos);
 }
