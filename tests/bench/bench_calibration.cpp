@@ -5,6 +5,9 @@
 //   build/tests/bench/bench_calibration [seeds=4] [first seed=101] [start: fast|truth]
 // truth: the heaters start exactly aligned (from the chip's own numbers), so
 // the figures are the calibration's alone; fast: aligned by `fast` first.
+// Then re-targeting (core/retarget.hpp) on random chips and designs: aligned
+// by fast, moved by a third of the FSR with fast's calibration: success
+// (drop within 0.2 dB of the aligned filter's) and reads per ring.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +21,7 @@
 #include "calibration.hpp"
 #include "chip_station.hpp"
 #include "random_design.hpp"
+#include "retarget.hpp"
 #include "../unit/calibration_test_support.hpp"
 
 using namespace ringalign;
@@ -81,6 +85,38 @@ int main(int argc, char** argv) {
         }
         std::printf("%-12s %5.2f %4d | %9.2f %9.2f | %9.4f %9.4f | %3d/%-3d %5ld | %d/%d\n", c.label.c_str(), c.nn, n,
                     worstV, sigV, worstX, sigX, beyond, entries, reads, alignedCount, seeds);
+        std::fflush(stdout);
+    }
+    std::printf("\nre-targeting by FSR/3 with fast's calibration\n%-12s %4s | %8s %10s %10s\n", "design", "N",
+                "aligned", "reads max", "reads/N");
+    std::vector<FilterDesign> designs = {loadDesign("paper5"), loadDesign("tworing")};
+    for (std::uint64_t s : {7ull, 8ull, 9ull}) designs.push_back(randomDesign(s, 2, 6).design);
+    for (const FilterDesign& design : designs) {
+        int ok = 0, tried = 0;
+        long worst = 0;
+        for (int s = 0; s < seeds; ++s) {
+            const std::uint64_t seed = firstSeed + s;
+            const double from = design.lambda0Nm, to = from + design.fsrEstimateNm() / 3;
+            ChipStation station(randomChip(seed, design), from, seed * 3 + 1);
+            FastOptions fast;
+            fast.model.design = design;
+            const AlignmentResult aligned = alignFast(station, fast);
+            if (!station.alignedWithin(0.2) || aligned.fullScalePhaseRad.empty()) continue;  // nothing to move
+            ++tried;
+            RetargetOptions r;
+            r.startCodes = aligned.codes;
+            r.fullScaleV = station.voltageForCode(station.codeMax());
+            r.calibration = Calibration::fromFullScalePhase(aligned.fullScalePhaseRad, r.fullScaleV);
+            r.fromTargetNm = from;
+            r.toTargetNm = to;
+            r.design = design;
+            station.setWavelengthNm(to);
+            const AlignmentResult moved = retarget(station, r);
+            worst = std::max(worst, moved.reads);
+            if (station.alignedWithin(0.2)) ++ok;
+        }
+        std::printf("%-12s %4d | %4d/%-3d %10ld %10.1f\n", design.name.c_str(), design.ringCount(), ok, tried, worst,
+                    static_cast<double>(worst) / design.ringCount());
         std::fflush(stdout);
     }
     return 0;

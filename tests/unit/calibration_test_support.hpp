@@ -12,22 +12,11 @@
 
 namespace ringalign::test {
 
-// A random chip of the design with nearest-neighbour crosstalk `nn` (and a
-// tenth of it two rings over), heaters that still reach an FSR plus it.
+// A random chip of the design with nearest-neighbour crosstalk `nn` (nn^d at
+// d rings apart; setNearestNeighbourCrosstalk); nn < 0: the chip's own.
 inline ChipSpec crosstalkChip(std::uint64_t seed, const FilterDesign& design, double nn) {
     ChipSpec c = randomChip(seed, design);
-    if (nn < 0) return c;
-    const int n = c.ringCount();
-    for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) {
-            const int d = std::abs(i - j);
-            c.crosstalk(i, j) = d == 0 ? 1.0 : d == 1 ? nn : d == 2 ? 0.1 * nn : 0.0;
-        }
-    for (int i = 0; i < n; ++i) {
-        const double sum = c.crosstalk.row(i).sum();
-        c.v2piV[i] = c.vMax / std::sqrt(sum * 1.15);
-    }
-    c.validate();
+    if (nn >= 0) setNearestNeighbourCrosstalk(c, nn);
     return c;
 }
 
