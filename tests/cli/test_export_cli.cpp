@@ -27,11 +27,17 @@ std::string readFile(const std::string& path) {
     return s.str();
 }
 
+// A temporary file of this test process alone: ctest runs the tests of this
+// file in parallel processes, which must not write each other's files.
+std::string processTemp(const std::string& name) {
+    return ::testing::TempDir() + "/" + std::to_string(::getpid()) + "." + name;
+}
+
 // One aligned session of demo die B with labels, written once per test process
 // (ctest runs the tests below in parallel processes: each has its own file).
 const std::string& labelledSession() {
     static const std::string path = [] {
-        const std::string p = ::testing::TempDir() + "/cli_labelled_session." + std::to_string(::getpid()) + ".json";
+        const std::string p = processTemp("cli_labelled_session.json");
         std::remove(p.c_str());
         const auto r = runRingalign("align --sim --chip B --target 1550.6 --session " + shellQuote(p) +
                                     " --sample-id 'wafer 7, die B3' --operator 'A. N. Engineer'"
@@ -62,7 +68,7 @@ TEST(SessionRecord, AlignRecordsSampleOperatorNotesVersionUnitsAndCalibration) {
 }
 
 TEST(ExportCommand, CsvCarriesTheMetadataAsCommentLines) {
-    const std::string csv = ::testing::TempDir() + "/cli_export.csv";
+    const std::string csv = processTemp("cli_export.csv");
     const auto r = runRingalign("export " + shellQuote(labelledSession()) + " --csv " + shellQuote(csv));
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const std::string text = readFile(csv);
@@ -91,7 +97,7 @@ namespace {
 
 // python3 check_session_hdf5.py H5 SESSION: h5py reads the file back and compares it with the session.
 ringalign::test::CommandResult checkWithH5py(const std::string& h5, const std::string& session) {
-    const std::string out = ::testing::TempDir() + "/cli_h5py.out";
+    const std::string out = processTemp("cli_h5py.out");
     const std::string command = std::string(RINGALIGN_SYSTEM_PYTHON) + " " + shellQuote(std::string(RINGALIGN_SOURCE_DIR) + "/tests/cli/check_session_hdf5.py") +
                                 " " + shellQuote(h5) + " " + shellQuote(session) + " >" + shellQuote(out) + " 2>&1";
     ringalign::test::CommandResult r;
@@ -104,7 +110,7 @@ ringalign::test::CommandResult checkWithH5py(const std::string& h5, const std::s
 }  // namespace
 
 TEST(ExportCommand, Hdf5ReadsBackWithH5py) {
-    const std::string h5 = ::testing::TempDir() + "/cli_export.h5";
+    const std::string h5 = processTemp("cli_export.h5");
     std::remove(h5.c_str());
     const auto r = runRingalign("export " + shellQuote(labelledSession()) + " --hdf5 " + shellQuote(h5));
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -118,7 +124,7 @@ TEST(ExportCommand, Hdf5ReadsBackWithH5py) {
     EXPECT_NE(check.out.find("sample 'wafer 7, die B3'"), std::string::npos) << check.out;
 
     // the check can fail: the same file against another run's session
-    const std::string other = ::testing::TempDir() + "/cli_other_session.json";
+    const std::string other = processTemp("cli_other_session.json");
     std::remove(other.c_str());
     ASSERT_EQ(runRingalign("align --sim --chip B --target 1550.6 --noise-seed 2 --sample-id B3 --session " +
                            shellQuote(other))
@@ -132,7 +138,7 @@ TEST(ExportCommand, Hdf5ReadsBackWithH5py) {
 TEST(ExportCommand, Hdf5OfAJournalAndOfAnUnwritablePath) {
     // a run cut off before its end: the journal exports with complete = 0 and every read it holds
     ringalign::Session s = ringalign::loadSession(labelledSession());
-    const std::string journalOf = ::testing::TempDir() + "/cli_cut_session.json";
+    const std::string journalOf = processTemp("cli_cut_session.json");
     std::remove(ringalign::journalPathFor(journalOf).c_str());
     {
         ringalign::Session header = s;
@@ -140,11 +146,11 @@ TEST(ExportCommand, Hdf5OfAJournalAndOfAnUnwritablePath) {
         header.spectrumAfter = {};
         ringalign::SessionJournal journal(journalOf, header);
     }
-    const std::string h5 = ::testing::TempDir() + "/cli_cut.h5";
+    const std::string h5 = processTemp("cli_cut.h5");
     const auto r = runRingalign("export " + shellQuote(ringalign::journalPathFor(journalOf)) + " --hdf5 " + shellQuote(h5));
     ASSERT_EQ(r.exitCode, 0) << r.err;
     // compare with the journal as a session file says it (h5py's reader takes one JSON document)
-    const std::string asFile = ::testing::TempDir() + "/cli_cut_as_file.json";
+    const std::string asFile = processTemp("cli_cut_as_file.json");
     std::ofstream(asFile) << ringalign::sessionToJson(ringalign::loadSession(ringalign::journalPathFor(journalOf)));
     const auto check = checkWithH5py(h5, asFile);
     EXPECT_EQ(check.exitCode, 0) << check.out;

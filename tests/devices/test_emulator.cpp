@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 #include "board_client.hpp"
@@ -192,13 +193,20 @@ TEST(Emulator, WatchdogSwitchesHeatersOffWhenTheHostFallsSilent) {
 
 TEST(Emulator, EmulateCommandRefusesBadArgumentsWithExitTwo) {
     const std::string me = RINGALIGN_BINARY;
-    for (const std::string args : {" emulate", " emulate --board /tmp/x", " emulate --board /tmp/x --laser /tmp/y --chip Q",
-                                   " emulate --board /tmp/x --laser /tmp/y --laser-model hp-8168",
-                                   " emulate --board /tmp/x --laser /tmp/y --latency-ms -1",
-                                   " emulate --board /tmp/x --laser /tmp/y --voltage-limit 9"}) {
-        const int status = std::system((me + args + " >/dev/null 2>&1").c_str());
+    // links of this process alone, so another run's files cannot stand in for them
+    const std::string board = ::testing::TempDir() + "/" + std::to_string(::getpid()) + ".refused-board";
+    const std::string laser = ::testing::TempDir() + "/" + std::to_string(::getpid()) + ".refused-laser";
+    std::remove(board.c_str());
+    std::remove(laser.c_str());
+    const std::string links = " --board " + board + " --laser " + laser;
+    for (const std::string args : {std::string(" emulate"), " emulate --board " + board, links + " --chip Q",
+                                   links + " --laser-model hp-8168", links + " --latency-ms -1",
+                                   links + " --voltage-limit 9"}) {
+        const std::string command = me + (args.rfind(" emulate", 0) == 0 ? args : " emulate" + args);
+        const int status = std::system((command + " >/dev/null 2>&1").c_str());
         ASSERT_TRUE(WIFEXITED(status)) << args;
         EXPECT_EQ(WEXITSTATUS(status), 2) << args;
     }
-    EXPECT_NE(::access("/tmp/x", F_OK), 0) << "no link left behind";
+    EXPECT_NE(::access(board.c_str(), F_OK), 0) << "no link left behind";
+    EXPECT_NE(::access(laser.c_str(), F_OK), 0) << "no link left behind";
 }
