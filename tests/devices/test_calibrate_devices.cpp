@@ -4,12 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "../unit/calibration_test_support.hpp"
+#include "cli_run.hpp"
 #include "emulator.hpp"
 
 using namespace ringalign;
@@ -27,16 +26,11 @@ TEST(CalibrateDevices, CalibrateCommandThroughTheEmulator) {
     o.laserLink = "/tmp/ringalign-calibrate-laser-" + tag;
     Emulator emulator(o);
     emulator.start();
-    const std::string command = std::string(RINGALIGN_BINARY) + " calibrate --target 1550 --json --design tworing --board " +
-                                o.boardLink + " --laser " + o.laserLink + " --laser-model " + o.laserModel;
-    std::FILE* pipe = ::popen(command.c_str(), "r");
-    ASSERT_NE(pipe, nullptr);
-    std::string out;
-    char buffer[4096];
-    for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
-    const int status = ::pclose(pipe);
-    ASSERT_TRUE(WIFEXITED(status));
-    ASSERT_EQ(WEXITSTATUS(status), 0) << out;
+    const test::CommandResult r = test::runRingalign("calibrate --target 1550 --json --design tworing --board " +
+                                                     o.boardLink + " --laser " + o.laserLink + " --laser-model " +
+                                                     o.laserModel);
+    ASSERT_EQ(r.exitCode, 0) << r.err << r.out;
+    const std::string& out = r.out;
     const auto json = nlohmann::json::parse(out);
     EXPECT_FALSE(json.contains("chip")) << "hardware does not know its chip";
     const nlohmann::json& c = json.at("calibration");
