@@ -147,6 +147,7 @@ Command addAlignCommand(CLI::App& root) {
                     std::unique_ptr<Station> station = makeStation(*o, o->targetNm);
                     if (!o->startSession.empty()) options.retarget = retargetFrom(*o, *station);
                     const AlignmentRun run = runAlignment(*station, options);
+                    for (const HeaterLimit& l : run.limits) std::cerr << "ringalign align: " << l.message() << "\n";
                     if (o->json)
                         std::cout << run.toJson().dump() << std::endl;
                     else

@@ -52,6 +52,10 @@ json AlignmentRun::toJson() const {
                           {"drop_at_end", s.readingAtEnd.drop}});
     j["stages"] = stages;
     j["calibration"] = calibration.empty() ? json(nullptr) : calibration.toJson();
+    if (!limits.empty()) {
+        j["limits"] = json::array();
+        for (const HeaterLimit& l : limits) j["limits"].push_back(l.toJson());
+    }
     if (!chip.is_null()) {
         j["chip"] = chip;
         j["phase_error_rad"] = phaseErrorRad;
@@ -171,6 +175,15 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
                       m.rippleDb < o.maxRippleDb;  // NaN (undetermined) fails both
     } else {
         run.success = finished;  // no spectrum after the run: nothing to judge the passband by
+    }
+    if (finished && !run.success) {
+        HeaterLimitInputs in;
+        in.fullScalePhaseRad = run.result.fullScalePhaseRad;
+        in.codeMax = station.codeMax();
+        in.fullScaleV = station.voltageForCode(in.codeMax);
+        in.limitV = station.voltageLimitV();
+        in.codes = run.result.codes;
+        run.limits = heaterLimits(in);
     }
     if (journal) sessionFileWrite([&] { journal->finish(sessionRecord(header, run, "")); });
     return run;

@@ -16,6 +16,7 @@
 #include "calibration.hpp"
 #include "retarget.hpp"
 #include "error.hpp"
+#include "heater_limits.hpp"
 #include "metrics.hpp"
 #include "session.hpp"  // SessionLabels
 #include "station.hpp"
@@ -81,10 +82,13 @@ struct AlignmentRun {
     // The heater efficiencies the method estimated on the way in (crosstalk
     // unknown); empty when it estimated none.
     Calibration calibration;
+    // Not aligned under a heater voltage limit: the rings the limit keeps from
+    // resonance, from the method's heater estimates (heater_limits.hpp).
+    std::vector<HeaterLimit> limits;
 
     // success, reads, seconds, codes, voltages_v, metrics_before, metrics_after,
     // and for simulators chip and phase_error_rad; plus method, target_nm,
-    // station, aborted, stages.
+    // station, aborted, stages; limits when the voltage limit explains a failure.
     nlohmann::json toJson() const;
 };
 

@@ -299,6 +299,7 @@ void StationWorker::align(double targetNm, const QString& method, const QString&
         returnedAtNs = runClock_.nsecsElapsed();
         outcome.ok = run.success;
         outcome.aborted = run.result.aborted;
+        for (const HeaterLimit& l : run.limits) logLine(QString("Not aligned: %1").arg(QString::fromStdString(l.message())));
     } catch (const AlignmentAborted&) {
         outcome.aborted = true;  // between the method's end and the last sweep
     } catch (const DeviceError& e) {

@@ -7,6 +7,21 @@
 namespace ringalign::ui {
 
 namespace {
+
+// A run's `limits` (the rings a heater voltage limit kept from resonance), for the result label.
+QString limitsText(const nlohmann::json& result) {
+    if (!result.is_object() || !result.contains("limits") || !result["limits"].is_array()) return {};
+    QStringList rings;
+    double limitV = 0;
+    for (const auto& l : result["limits"]) {
+        if (!l.is_object()) continue;
+        rings << QString("ring %1 needs up to %2 V").arg(l.value("ring", 0)).arg(l.value("full_fsr_v", 0.0), 0, 'f', 2);
+        limitV = l.value("limit_v", 0.0);
+    }
+    if (rings.isEmpty()) return {};
+    return QString(": %1 V limit (%2)").arg(limitV, 0, 'f', 2).arg(rings.join(", "));
+}
+
 const QString kNone = QString::fromUtf8("—");
 }
 
@@ -76,7 +91,7 @@ void StatusPanel::showSession(const Session& session) {
     }
     const bool success = session.result.is_object() && session.result.value("success", false);
     // A journal is a run that never reached its end, whatever its header says.
-    result_->setText(!session.complete ? "cut off" : success ? "aligned" : "not aligned");
+    result_->setText(!session.complete ? "cut off" : success ? "aligned" : "not aligned" + limitsText(session.result));
     passband_->setText(QString("IL %1, ripple %2").arg(formatFigure(m.insertionLossDb, 2, "dB"), formatFigure(m.rippleDb, 2, "dB")));
     centre_->setText(formatFigure(m.centerNm, 3, "nm"));
     band_->setText(formatFigure(m.bw1dbNm, 3, "nm"));

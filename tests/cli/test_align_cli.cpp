@@ -55,6 +55,25 @@ TEST(AlignCommand, CrosstalkOptionSetsTheSimulatedChips) {
     EXPECT_EQ(runRingalign("align --sim --target 1550 --crosstalk 1.5").exitCode, 2);
 }
 
+TEST(AlignCommand, SaysWhichRingAVoltageLimitKeepsFromResonance) {
+    const auto limited = runRingalign("align --sim --seed 11 --target 1550.6 --voltage-limit 2.0 --json");
+    EXPECT_EQ(limited.exitCode, 1) << limited.err;
+    const json j = json::parse(limited.out);
+    ASSERT_TRUE(j.contains("limits")) << limited.out;
+    ASSERT_FALSE(j["limits"].empty());
+    const json& l = j["limits"][0];
+    EXPECT_EQ(l["limit_v"], 2.0);
+    EXPECT_LT(l["fsr_fraction_left"].get<double>(), 1.0);
+    EXPECT_GT(l["full_fsr_v"].get<double>(), 2.0);
+    const std::string ring = "ring " + std::to_string(l["ring"].get<int>());
+    EXPECT_NE(limited.err.find(ring + ": its resonance lies beyond the 2.00 V limit"), std::string::npos) << limited.err;
+    // the same chip without the limit aligns and gives no reason
+    const auto fine = runRingalign("align --sim --seed 11 --target 1550.6 --json");
+    EXPECT_EQ(fine.exitCode, 0) << fine.err;
+    EXPECT_FALSE(json::parse(fine.out).contains("limits"));
+    EXPECT_EQ(fine.err.find("limit"), std::string::npos) << fine.err;
+}
+
 TEST(AlignCommand, ChipFileAndSeedForms) {
     const std::string path = ::testing::TempDir() + "/cli_chip.json";
     std::ofstream(path) << ringalign::chipToJson(ringalign::randomChip(17, ringalign::loadDesign("paper5")));

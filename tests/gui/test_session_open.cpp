@@ -3,6 +3,9 @@
 #include <QFile>
 #include <QSettings>
 
+#include "alignment_run.hpp"
+#include "chip.hpp"
+#include "chip_station.hpp"
 #include "gui_test_support.hpp"
 #include "plots.hpp"
 
@@ -53,6 +56,27 @@ private slots:
         const QStringList recent = QSettings().value("recentFiles").toStringList();
         QVERIFY(!recent.isEmpty());
         QCOMPARE(recent.front(), QFileInfo(sessionPath_).absoluteFilePath());
+    }
+
+    void aRunAVoltageLimitStoppedSaysWhichRing() {
+        // a random chip whose ring 3 needs more than a 2 V limit gives (core/heater_limits.hpp)
+        const std::string path = dir_.filePath("limited.json").toStdString();
+        ChipStation station(randomChip(11, loadDesign("paper5")), 1550.6, 1);
+        station.setVoltageLimitV(2.0);
+        AlignmentRunOptions o;
+        o.targetNm = 1550.6;
+        o.alignment.method = AlignmentMethod::Fast;
+        o.sessionPath = path;
+        o.spectrumPoints = 601;
+        const AlignmentRun run = runAlignment(station, o);
+        QVERIFY(!run.success);
+        QVERIFY(!run.limits.empty());
+        MainWindow window;
+        window.show();
+        QVERIFY(window.openSession(QString::fromStdString(path)));
+        const QString result = labelText(window, "resultLabel");
+        QVERIFY2(result.startsWith("not aligned: 2.00 V limit (ring "), qPrintable(result));
+        QVERIFY2(result.contains(QString("ring %1 needs up to").arg(run.limits.front().ring + 1)), qPrintable(result));
     }
 
     void journalOfACutOffRunOpensWithItsReads() {

@@ -1,0 +1,37 @@
+#pragma once
+// Why an alignment could not succeed under a heater voltage limit, computed
+// from the heater calibration: a ring whose heater, held at or below the
+// limit, reaches less than one FSR of phase, and which the run left pressed
+// against an end of that range (its resonance lies in the part the limit
+// cuts off). Pure: the calibration, the limit and the final settings in.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace ringalign {
+
+struct HeaterLimit {
+    int ring = 0;               // 0-based
+    double limitV = 0;          // the configured limit
+    double fsrFractionLeft = 0; // of one FSR the ring's own heater reaches within the limit
+    double fullFsrV = 0;        // the voltage its heater needs for one whole FSR
+    bool atLimit = true;        // the run left it at the limit (false: at 0 V, its resonance just below)
+
+    std::string message() const;  // "ring 3: its resonance lies beyond the 2.00 V limit, ..."
+    nlohmann::json toJson() const;  // ring (1-based, as messages name it), limit_v, fsr_fraction_left, full_fsr_v, at
+};
+
+struct HeaterLimitInputs {
+    std::vector<double> fullScalePhaseRad;  // N: each heater's phase on its own ring at fullScaleV (the calibration)
+    double fullScaleV = 0;                  // the voltage at the top code
+    double limitV = 0;                      // the configured limit
+    std::vector<double> codes;              // N: the settings the run ended at
+    double codeMax = 0;                     // the top code (fullScaleV)
+};
+
+// The rings the limit keeps from resonance; empty when the calibration is
+// missing or every ring reaches a whole FSR within the limit.
+std::vector<HeaterLimit> heaterLimits(const HeaterLimitInputs& inputs);
+
+}  // namespace ringalign

@@ -1,0 +1,98 @@
+// Why an alignment cannot succeed under a heater voltage limit: the rings the
+// limit keeps from resonance, named from the heater calibration, and none
+// when the limit is not what stopped the run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "alignment_run.hpp"
+#include "chip.hpp"
+#include "chip_station.hpp"
+#include "heater_limits.hpp"
+
+using namespace ringalign;
+
+namespace {
+
+// Three heaters of 1.2 FSR at 3 V (fullScalePhaseRad), a 2 V limit leaving 53 % of an FSR.
+HeaterLimitInputs threeRings(std::vector<double> codes) {
+    HeaterLimitInputs in;
+    in.fullScalePhaseRad.assign(3, 1.2 * 2 * M_PI);
+    in.fullScaleV = 3.0;
+    in.limitV = 2.0;
+    in.codeMax = 255;
+    in.codes = std::move(codes);
+    return in;
+}
+
+AlignmentRunOptions fastRun(double targetNm) {
+    AlignmentRunOptions o;
+    o.targetNm = targetNm;
+    o.alignment.method = AlignmentMethod::Fast;
+    o.spectrumBefore = false;
+    o.spectrumPoints = 601;
+    return o;
+}
+
+}  // namespace
+
+TEST(HeaterLimits, NamesTheRingsPressedAgainstALimitThatLeavesLessThanAnFsr) {
+    // the limit's top code is floor(2/3 * 255) = 170
+    const std::vector<HeaterLimit> limits = heaterLimits(threeRings({170, 80, 0}));
+    ASSERT_EQ(limits.size(), 2u);  // ring 2 sits inside its range: not the limit's doing
+    EXPECT_EQ(limits[0].ring, 0);
+    EXPECT_TRUE(limits[0].atLimit);
+    EXPECT_EQ(limits[1].ring, 2);
+    EXPECT_FALSE(limits[1].atLimit);
+    EXPECT_NEAR(limits[0].fsrFractionLeft, 1.2 * 4.0 / 9.0, 1e-12);
+    EXPECT_NEAR(limits[0].fullFsrV, 3.0 / std::sqrt(1.2), 1e-12);  // (V / 3)^2 * 1.2 = 1
+    EXPECT_EQ(limits[0].toJson()["ring"], 1);
+    EXPECT_NE(limits[0].message().find("ring 1"), std::string::npos);
+    EXPECT_NE(limits[0].message().find("2.00 V limit"), std::string::npos);
+}
+
+TEST(HeaterLimits, NoneWhenTheLimitLeavesAWholeFsrOrNothingIsKnown) {
+    HeaterLimitInputs in = threeRings({170, 170, 170});
+    in.limitV = 2.9;  // (2.9 / 3)^2 * 1.2 = 1.12 FSR
+    EXPECT_TRUE(heaterLimits(in).empty());
+    in = threeRings({170, 170, 170});
+    in.fullScalePhaseRad.clear();  // a method without heater estimates (paper)
+    EXPECT_TRUE(heaterLimits(in).empty());
+}
+
+TEST(HeaterLimits, AlignmentUnderALowLimitSaysWhichRingAndTheVoltageItNeeds) {
+    ChipSpec spec = randomChip(11, loadDesign("paper5"));
+    ChipStation station(spec, 1550.6, 1);
+    station.setVoltageLimitV(2.0);
+    const AlignmentRun run = runAlignment(station, fastRun(1550.6));
+    ASSERT_FALSE(run.success);
+    ASSERT_FALSE(run.limits.empty()) << run.toJson().dump();
+    EXPECT_TRUE(run.toJson().contains("limits"));
+    const SimulatedChip& chip = *station.simulatedChip();
+    for (const HeaterLimit& l : run.limits) {
+        const int i = l.ring;
+        // against the truth: the limit leaves that ring less than an FSR (fast's estimate of how
+        // much is rough when it saw under a period: within a factor of 1.6 here)
+        const double trueFraction = std::pow(2.0 / spec.v2piV[i], 2);
+        EXPECT_LT(trueFraction, 1.0);
+        EXPECT_LT(l.fsrFractionLeft, 1.0);
+        EXPECT_GT(l.fsrFractionLeft, trueFraction / 1.6) << "ring " << i + 1;
+        EXPECT_GT(l.fullFsrV, 2.0);
+        // and its resonance, with the others where the run left them, is out of reach
+        std::vector<double> codes = run.result.codes;
+        bool reachable = false;
+        for (int c = 0; c <= station.simulatedChip()->codeLimit(); ++c) {
+            codes[i] = c;
+            if (std::fabs(std::remainder(chip.ringPhasesRad(1550.6, codes)[i], 2 * M_PI)) < 0.05) reachable = true;
+        }
+        EXPECT_FALSE(reachable) << "ring " << i + 1;
+    }
+}
+
+TEST(HeaterLimits, AChipThatAlignsGivesNoLimitsEntry) {
+    ChipStation station(randomChip(11, loadDesign("paper5")), 1550.6, 1);
+    const AlignmentRun run = runAlignment(station, fastRun(1550.6));
+    EXPECT_TRUE(run.success);
+    EXPECT_TRUE(run.limits.empty());
+    EXPECT_FALSE(run.toJson().contains("limits"));
+}
