@@ -177,12 +177,12 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
         run.success = finished;  // no spectrum after the run: nothing to judge the passband by
     }
     if (finished && !run.success) {
+        // fast's estimate, or the calibration a re-targeted run started from
         HeaterLimitInputs in;
-        in.fullScalePhaseRad = run.result.fullScalePhaseRad;
-        in.codeMax = station.codeMax();
-        in.fullScaleV = station.voltageForCode(in.codeMax);
+        in.calibration = run.calibration;
         in.limitV = station.voltageLimitV();
-        in.codes = run.result.codes;
+        in.voltagesV = run.voltagesV;
+        in.codeStepV = station.voltageForCode(1) - station.voltageForCode(0);
         run.limits = heaterLimits(in);
     }
     if (journal) sessionFileWrite([&] { journal->finish(sessionRecord(header, run, "")); });

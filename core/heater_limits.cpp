@@ -25,26 +25,26 @@ nlohmann::json HeaterLimit::toJson() const {
 
 std::vector<HeaterLimit> heaterLimits(const HeaterLimitInputs& in) {
     std::vector<HeaterLimit> out;
-    const size_t n = in.fullScalePhaseRad.size();
-    if (n == 0 || in.codes.size() != n || !(in.fullScaleV > 0) || !(in.codeMax > 0) || !(in.limitV >= 0)) return out;
-    const double limitV = std::min(in.limitV, in.fullScaleV);
-    // the highest code within the limit, as the stations clamp
-    const double limitCode = std::floor(limitV / in.fullScaleV * in.codeMax + 1e-9);
+    const std::vector<double>& v2piV = in.calibration.v2piV;
+    const size_t n = v2piV.size();
+    if (n == 0 || in.voltagesV.size() != n || !(in.limitV >= 0) || !(in.codeStepV > 0)) return out;
+    // whole codes from v up to the limit (tiny slack for rounding, as the stations clamp)
+    const auto codesBelow = [&](double v) { return std::floor((in.limitV - v) / in.codeStepV + 1e-9); };
     for (size_t i = 0; i < n; ++i) {
-        const double fullScale = in.fullScalePhaseRad[i];
-        if (!(fullScale > 0)) continue;
-        // phase grows with V^2: the limit leaves (limit / full scale)^2 of the full-scale phase
-        const double fraction = fullScale * std::pow(limitV / in.fullScaleV, 2) / (2.0 * M_PI);
+        if (!(v2piV[i] > 0)) continue;
+        // phase grows with V^2: the limit leaves (limit / v2pi)^2 of an FSR
+        const double fraction = std::pow(in.limitV / v2piV[i], 2);
         if (fraction >= 1.0) continue;
         // pressed against either end of the reachable range: the resonance is in the part cut off
-        const bool atLimit = in.codes[i] >= limitCode - 1;
-        const bool atZero = in.codes[i] <= 1;
+        // (the top two codes within the limit, or the bottom two)
+        const bool atLimit = codesBelow(in.voltagesV[i]) <= 1;
+        const bool atZero = in.voltagesV[i] / in.codeStepV <= 1 + 1e-9;
         if (!atLimit && !atZero) continue;
         HeaterLimit l;
         l.ring = static_cast<int>(i);
-        l.limitV = limitV;
+        l.limitV = in.limitV;
         l.fsrFractionLeft = fraction;
-        l.fullFsrV = in.fullScaleV * std::sqrt(2.0 * M_PI / fullScale);
+        l.fullFsrV = v2piV[i];
         l.atLimit = atLimit;
         out.push_back(l);
     }

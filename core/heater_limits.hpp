@@ -3,11 +3,13 @@
 // from the heater calibration: a ring whose heater, held at or below the
 // limit, reaches less than one FSR of phase, and which the run left pressed
 // against an end of that range (its resonance lies in the part the limit
-// cuts off). Pure: the calibration, the limit and the final settings in.
+// cuts off). Pure: the calibration, the limit and the final voltages in.
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "calibration.hpp"
 
 namespace ringalign {
 
@@ -15,7 +17,7 @@ struct HeaterLimit {
     int ring = 0;               // 0-based
     double limitV = 0;          // the configured limit
     double fsrFractionLeft = 0; // of one FSR the ring's own heater reaches within the limit
-    double fullFsrV = 0;        // the voltage its heater needs for one whole FSR
+    double fullFsrV = 0;        // the voltage its heater needs for one whole FSR (its v2pi)
     bool atLimit = true;        // the run left it at the limit (false: at 0 V, its resonance just below)
 
     std::string message() const;  // "ring 3: its resonance lies beyond the 2.00 V limit, ..."
@@ -23,11 +25,10 @@ struct HeaterLimit {
 };
 
 struct HeaterLimitInputs {
-    std::vector<double> fullScalePhaseRad;  // N: each heater's phase on its own ring at fullScaleV (the calibration)
-    double fullScaleV = 0;                  // the voltage at the top code
-    double limitV = 0;                      // the configured limit
-    std::vector<double> codes;              // N: the settings the run ended at
-    double codeMax = 0;                     // the top code (fullScaleV)
+    Calibration calibration;        // each heater's v2pi (the crosstalk is not needed)
+    double limitV = 0;              // the configured limit (Station::voltageLimitV)
+    std::vector<double> voltagesV;  // N: the heater voltages the run ended at
+    double codeStepV = 0;           // the voltage one code adds: "at an end" is the top or bottom two codes
 };
 
 // The rings the limit keeps from resonance; empty when the calibration is

@@ -14,14 +14,14 @@ using namespace ringalign;
 
 namespace {
 
-// Three heaters of 1.2 FSR at 3 V (fullScalePhaseRad), a 2 V limit leaving 53 % of an FSR.
-HeaterLimitInputs threeRings(std::vector<double> codes) {
+// Three heaters of 1.2 FSR at 3 V (v2pi 3 / sqrt(1.2) V) on a 255-code DAC, a 2 V
+// limit leaving 53 % of an FSR; the run left them at these codes.
+HeaterLimitInputs threeRings(std::vector<int> codes, double limitV = 2.0) {
     HeaterLimitInputs in;
-    in.fullScalePhaseRad.assign(3, 1.2 * 2 * M_PI);
-    in.fullScaleV = 3.0;
-    in.limitV = 2.0;
-    in.codeMax = 255;
-    in.codes = std::move(codes);
+    in.calibration.v2piV.assign(3, 3.0 / std::sqrt(1.2));
+    in.limitV = limitV;
+    in.codeStepV = 3.0 / 255;
+    for (int c : codes) in.voltagesV.push_back(c * in.codeStepV);
     return in;
 }
 
@@ -52,11 +52,14 @@ TEST(HeaterLimits, NamesTheRingsPressedAgainstALimitThatLeavesLessThanAnFsr) {
 }
 
 TEST(HeaterLimits, NoneWhenTheLimitLeavesAWholeFsrOrNothingIsKnown) {
+    // at 2.9 V (top code 246) the heaters reach (2.9 / 3)^2 * 1.2 = 1.12 FSR: pressed at either
+    // end, their resonance is still within reach
+    EXPECT_TRUE(heaterLimits(threeRings({246, 245, 1}, 2.9)).empty());
+    // the same ends under 2.0 V are named: the whole FSR is what decides
+    EXPECT_EQ(heaterLimits(threeRings({170, 169, 1})).size(), 3u);
+    EXPECT_TRUE(heaterLimits(threeRings({168, 2, 120})).empty());  // two codes off either end: inside
     HeaterLimitInputs in = threeRings({170, 170, 170});
-    in.limitV = 2.9;  // (2.9 / 3)^2 * 1.2 = 1.12 FSR
-    EXPECT_TRUE(heaterLimits(in).empty());
-    in = threeRings({170, 170, 170});
-    in.fullScalePhaseRad.clear();  // a method without heater estimates (paper)
+    in.calibration = Calibration{};  // a method without heater estimates (paper)
     EXPECT_TRUE(heaterLimits(in).empty());
 }
 
