@@ -131,7 +131,8 @@ Calibration measureCalibration(Objective& objective, const CalibrationOptions& o
     input.minSlopeRad = options.minFullScalePhaseRad;
     input.maxSlopeRad = options.maxFullScalePhaseRad;
     input.slopeGuessRad = options.fullScalePhaseGuessRad;
-    const calibration_detail::FitOutput fit = calibration_detail::fitCalibration(input);
+    calibration_detail::FitOutput fit;
+    objective.whileNotReading([&] { fit = calibration_detail::fitCalibration(input); });
 
     Calibration c = Calibration::fromFullScalePhase(fit.slopeRad, options.fullScaleV);
     c.v2piUncertaintyV.resize(n);

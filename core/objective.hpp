@@ -52,6 +52,10 @@ public:
     virtual void applySettings() {}
     // The settings actually applied (after rounding and clamping).
     virtual std::vector<double> codes() const = 0;
+    // Runs long host-side work that reads nothing (a calibration's fit); `work`
+    // must not touch this objective. A station whose board has a watchdog keeps
+    // it fed meanwhile, so a slow fit does not switch the heaters off. Default: runs it.
+    virtual void whileNotReading(const std::function<void()>& work) { work(); }
     // One averaged reading of both photodetectors at the current settings.
     // Throws AlignmentAborted after requestAbort(), DeviceError on a fault.
     virtual Reading read() = 0;

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
 #include <thread>
 
 #include "error.hpp"
@@ -87,6 +90,48 @@ void HardwareStation::applyPending() {
     board_->setCodes(pending_);
     applied_.swap(pending_);
     pending_.clear();
+}
+
+void HardwareStation::whileNotReading(const std::function<void()>& work) {
+    applyPending();
+    const int watchdogMs = board_->info().watchdogMs;  // as the board has it now
+    if (watchdogMs <= 0) return work();
+    // Only this thread talks to the board until it is joined: `work` does not touch the station.
+    std::mutex mutex;
+    std::condition_variable wake;
+    bool done = false;
+    std::exception_ptr pingFailure;
+    const auto interval = std::chrono::milliseconds(std::max(10, watchdogMs / 4));
+    std::thread pinger([&] {
+        std::unique_lock<std::mutex> lock(mutex);
+        while (!wake.wait_for(lock, interval, [&] { return done; })) {
+            try {
+                board_->ping();
+            } catch (...) {
+                pingFailure = std::current_exception();
+                return;  // the link is gone: the next request says so too
+            }
+        }
+    });
+    struct Join {
+        std::mutex& mutex;
+        std::condition_variable& wake;
+        bool& done;
+        std::thread& pinger;
+        ~Join() {
+            {
+                std::lock_guard<std::mutex> lock(mutex);
+                done = true;
+            }
+            wake.notify_one();
+            pinger.join();
+        }
+    };
+    {
+        Join join{mutex, wake, done, pinger};
+        work();
+    }
+    if (pingFailure) std::rethrow_exception(pingFailure);
 }
 
 void HardwareStation::setCodes(const std::vector<double>& codes) {

@@ -104,6 +104,12 @@ public:
     std::string readingUnit() const override { return "V"; }  // the board's ADC counts, scaled to volts
     const DetectorChain* detectorChain() const override { return &options_.detector; }
 
+    // With the watchdog on, the board is pinged from a thread of its own at a
+    // quarter of the watchdog's time while `work` runs (the settings sent first),
+    // so only a host that died or hung in its own code lets it trip. A ping the
+    // board did not answer is a DeviceError once `work` is done. (A traffic
+    // observer on the board link hears the pings from that thread.)
+    void whileNotReading(const std::function<void()>& work) override;
     // Sends a setting not yet sent (the next read() would carry it).
     void applyPending();
     void applySettings() override { applyPending(); }

@@ -4,12 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <thread>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include "../unit/calibration_test_support.hpp"
 #include "cli_run.hpp"
 #include "emulator.hpp"
+#include "hardware_station.hpp"
 
 using namespace ringalign;
 using namespace ringalign::devices;
@@ -39,4 +42,31 @@ TEST(CalibrateDevices, CalibrateCommandThroughTheEmulator) {
         EXPECT_NEAR(c["crosstalk"][i][1 - i].get<double>(), o.chip.crosstalk(i, 1 - i), 0.01) << "ring " << i;
     }
     EXPECT_LE(json.at("reads").get<long>(), 160);
+}
+
+// A host-side fit longer than the board's watchdog (a slow PC, an unoptimised
+// build) keeps the heaters where they are: the board is pinged meanwhile. The
+// same silence outside it trips the watchdog, so the first half can fail.
+TEST(CalibrateDevices, TheBoardIsKeptAliveWhileTheHostFits) {
+    EmulatorOptions o;
+    o.chip = test::crosstalkChip(31, loadDesign("tworing"), 0.25);
+    o.laser.tuneTime = milliseconds(1);
+    o.laser.ldOnTime = milliseconds(2);
+    Emulator emulator(o);
+    emulator.start();
+    HardwareStationOptions s;
+    s.watchdogMs = 0;  // the laser's connect at 9600 baud outlasts 100 ms: the short watchdog comes after
+    auto station = HardwareStation::open(emulator.boardPath(), emulator.laserPath(), o.laserModel, s);
+    station->board().setWatchdogMs(100);
+    station->setCodes({120, 80});
+    station->whileNotReading([] { std::this_thread::sleep_for(milliseconds(400)); });
+    EXPECT_EQ(emulator.heaterCodes(), (std::vector<int>{120, 80})) << "the settings were sent first and held";
+    EXPECT_NO_THROW(station->read());
+    // work that fails stops the pings and says why
+    EXPECT_THROW(station->whileNotReading([] { throw std::runtime_error("fit failed"); }), std::runtime_error);
+    EXPECT_NO_THROW(station->read());
+
+    std::this_thread::sleep_for(milliseconds(400));  // silent, not inside whileNotReading
+    EXPECT_EQ(emulator.heaterCodes(), (std::vector<int>{0, 0}));
+    EXPECT_THROW(station->read(), DeviceError);
 }

@@ -181,3 +181,44 @@ TEST(Retarget, TableThreeStepsReTargetWithinTenReadsPerRing) {
     EXPECT_GE(aligned, retargeted - 2);
     EXPECT_NE(t.toText().find("reads"), std::string::npos);
 }
+
+namespace {
+
+// Counts what the calibration hands to whileNotReading, and any reading taken meanwhile.
+class FitWatchingStation : public ChipStation {
+public:
+    using ChipStation::ChipStation;
+    void whileNotReading(const std::function<void()>& work) override {
+        ++handedOff;
+        inside = true;
+        work();
+        inside = false;
+    }
+    Reading read() override {
+        if (inside) ++readsInside;
+        else ++readsOutside;
+        return ChipStation::read();
+    }
+    int handedOff = 0;
+    long readsInside = 0, readsOutside = 0;
+    bool inside = false;
+};
+
+}  // namespace
+
+// A station's watchdog must hear the host during the fit: the fit, and only the
+// fit, runs as work that reads nothing (a board is pinged meanwhile).
+TEST(Calibration, TheFitRunsAsWorkThatReadsNothing) {
+    const FilterDesign design = loadDesign("tworing");
+    const ChipSpec chip = crosstalkChip(41, design, 0.2);
+    FitWatchingStation station(chip, design.lambda0Nm, 58);
+    station.setCodes(trulyAlignedCodes(chip, design.lambda0Nm));
+    CalibrationOptions options;
+    options.design = design;
+    options.fullScaleV = station.voltageForCode(station.codeMax());
+    const Calibration c = measureCalibration(station, options);
+    EXPECT_EQ(station.handedOff, 1);
+    EXPECT_EQ(station.readsInside, 0);
+    EXPECT_EQ(station.readsOutside, c.reads);  // every reading the calibration took came before the fit
+    EXPECT_TRUE(c.hasCrosstalk());
+}
