@@ -23,7 +23,7 @@ void FastRun::run(const std::vector<double>& startCodes) {
     const bool retries = power_ && integer_ && opt_.retry.afterReadsPerRing > 0;
     size_t retried = 0;
     while (retries && retried < opt_.retry.homeDriveFractions.size() &&
-           readsAfterPass_ > static_cast<long>(opt_.retry.afterReadsPerRing) * rings_) {
+           readsAfterPass_ > static_cast<long>(opt_.retry.afterReadsPerRing) * rings_ && !attemptAligned()) {
         stagePrefix_ = retried == 0 ? "retry " : "retry " + std::to_string(retried + 1) + " ";
         attempt(startCodes, opt_.retry.homeDriveFractions[retried++]);
         stagePrefix_.clear();
@@ -109,6 +109,24 @@ void FastRun::attempt(const std::vector<double>& startCodes, double homeDriveFra
     }
     if (power_ && integer_) escapeEdges();
     readsAfterPass_ = obj_.readCount() - readsAtPassEnd;
+}
+
+// One more drop cycle measures each ring's drop half-width where the attempt
+// ended; every one near the design's at alignment says the attempt aligned
+// (FastOptions::Retry::widthRatio). A ring whose design line is wider than
+// the half-width measure can tell (pi/2) is not judged.
+bool FastRun::attemptAligned() {
+    if (!model_ || !(opt_.retry.widthRatio > 1)) return false;
+    beginStage("aligned-check");
+    dropCycles(1, false);
+    endStage();
+    const double limit = std::log(opt_.retry.widthRatio);
+    for (int ring = 0; ring < rings_; ++ring) {
+        const double design = designHalfWidthRad_[ring];
+        if (!(design < 0.5 * M_PI)) continue;
+        if (!(halfWidthRad_[ring] > 0) || std::fabs(std::log(halfWidthRad_[ring] / design)) > limit) return false;
+    }
+    return true;
 }
 
 void FastRun::finish() {

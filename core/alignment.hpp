@@ -165,9 +165,16 @@ struct FastOptions {
     // The whole method again from other home powers (integer codes,
     // core/align_fast.cpp) when the stages after the pass needed more than
     // afterReadsPerRing reads per ring (a hard path); the best is kept. 0: never.
+    // With the design known (Model::design), an attempt first checks whether
+    // it has aligned: one more drop cycle measures every ring's drop
+    // half-width, and when each is within widthRatio of the design's at
+    // alignment (FilterResponse::alignedHalfWidthRad) the attempt stands.
+    // A false optimum leaves some ring's line several times wider or
+    // narrower; the chip's own differences from its design, tens of percent.
     struct Retry {
         int afterReadsPerRing = 40;
         std::vector<double> homeDriveFractions = {0.2, 0.7};
+        double widthRatio = 2.0;  // 0: no check, every hard path retries
     } retry;
 
     // The model stage (core/fast_model_stage.cpp), right after the through

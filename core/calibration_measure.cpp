@@ -14,21 +14,6 @@ namespace {
 
 using calibration_detail::Observation;
 
-// The detuning of one ring (the others on resonance) at which the design's
-// drop falls to half its aligned peak: the scale of the fine sweeps.
-double halfWidthRad(const FilterDesign& design, int ring) {
-    const FilterResponse response(design);
-    const double peak = response.alignedDropPower();
-    std::vector<double> phase(design.ringCount(), 0.0);
-    double lo = 0, hi = M_PI;
-    for (int k = 0; k < 50; ++k) {
-        const double mid = 0.5 * (lo + hi);
-        phase[ring] = mid;
-        (response.dropPower(phase) > 0.5 * peak ? lo : hi) = mid;
-    }
-    return 0.5 * (lo + hi);
-}
-
 double driveOf(double code, double codeMax) {
     const double x = code / codeMax;
     return x * x;
@@ -110,7 +95,7 @@ Calibration measureCalibration(Objective& objective, const CalibrationOptions& o
         rec.sweep(j, 0, top[j], coarseStep, start, true);
         // finely across the resonance at the start: +-2 half-widths of phase
         const double slope = options.fullScalePhaseGuessRad.empty() ? midSlope : options.fullScalePhaseGuessRad[j];
-        const double window = 2.0 * halfWidthRad(options.design, j);
+        const double window = 2.0 * FilterResponse(options.design).alignedHalfWidthRad(j);
         const double d0 = driveOf(start[j], codeMax);
         const double dLo = std::max(0.0, d0 - window / slope), dHi = std::min(1.0, d0 + window / slope);
         const int first = static_cast<int>(std::floor(codeMax * std::sqrt(dLo)));

@@ -81,6 +81,7 @@ void validateFastOptions(const FastOptions& o, int ringCount, const std::vector<
     require(o.retry.afterReadsPerRing >= 0, "retry.afterReadsPerRing must be zero or positive");
     for (double f : o.retry.homeDriveFractions)
         require(f > 0 && f < 1, "retry.homeDriveFractions must each be in (0, 1)");
+    require(o.retry.widthRatio == 0 || o.retry.widthRatio > 1, "retry.widthRatio must be 0 (off) or above 1");
     validateModel(o.model, ringCount);
 }
 

@@ -23,7 +23,13 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
     throughSign_.assign(rings_, 1.0);
     crosstalkEstimate_ = options.through.neighbourCrosstalkGuess;
     codes_ = obj_.codes();
-    if (options.model.design) model_.emplace(*options.model.design);
+    if (options.model.design) {
+        model_.emplace(*options.model.design);
+        const FilterResponse response(*options.model.design);
+        for (int ring = 0; ring < rings_ && ring < response.ringCount(); ++ring)
+            designHalfWidthRad_.push_back(response.alignedHalfWidthRad(ring));
+        designHalfWidthRad_.resize(rings_, M_PI);
+    }
     // The best reading of the attempt under way (the scaffold keeps the run's).
     scaffold_.setReadHook([this](const std::vector<double>& applied, const Reading& r) {
         if (attemptBestCodes_.empty() || r.drop > attemptBestReading_.drop) {

@@ -87,6 +87,8 @@ private:
     };
 
     void attempt(const std::vector<double>& startCodes, double homeDriveFraction);
+    // With the design known: whether the attempt ended aligned (Retry::widthRatio).
+    bool attemptAligned();
     void finish();
 
     double drive(double code) const {
@@ -204,6 +206,7 @@ private:
     // Each ring's half-width at half drop as its last drop fit measured it
     // (0: not yet); the joint and centring stages scale their probes by it.
     std::vector<double> halfWidthRad_;
+    std::vector<double> designHalfWidthRad_;  // the design's at alignment (with a design)
     double homeSetting_ = 0;        // the through pass prefers settings near this
     std::vector<double> codes_;     // applied settings
     Reading current_;

@@ -75,6 +75,18 @@ double FilterResponse::alignedDropPower() const {
     return dropPower(zero.data());
 }
 
+double FilterResponse::alignedHalfWidthRad(int ring) const {
+    const double peak = alignedDropPower();
+    std::vector<double> phase(ringCount_, 0.0);
+    double lo = 0, hi = M_PI;
+    for (int k = 0; k < 50; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        phase[ring] = mid;
+        (dropPower(phase.data()) > 0.5 * peak ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
 double wrapPhase(double phaseRad) {
     double w = std::remainder(phaseRad, 2.0 * M_PI);  // in [-pi, pi]
     if (w <= -M_PI) w += 2.0 * M_PI;

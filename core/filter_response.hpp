@@ -38,6 +38,9 @@ public:
 
     // |T_D|^2 with every ring on resonance: the aligned filter's peak.
     double alignedDropPower() const;
+    // The detuning of ring `ring` (the others on resonance) at which the drop
+    // falls to half its aligned peak; pi when it never does.
+    double alignedHalfWidthRad(int ring) const;
 
     // The same from unit phasors z_i = exp(-j phi_i), given as cos and sin parts.
     // Returns d_0 and n_0 (through = n_0/d_0).

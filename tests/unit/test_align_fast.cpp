@@ -226,6 +226,50 @@ TEST(FastHardware, HardPathRunsAgainFromTheSecondHomeAndKeepsTheBetter) {
     EXPECT_GE(r.finalReading.drop, trapped.finalReading.drop);
 }
 
+TEST(FastHardware, AnAttemptThatAlignedIsNotRetried) {
+    // Seed 31, trial 8 of a 6-8 ring random-design study: the first attempt
+    // needs more than Retry::afterReadsPerRing after the pass, yet ends
+    // aligned. With the design known its line widths say so and it stands;
+    // without the check the run pays for both retries. (Found by listing the
+    // study's trials: any aligned first attempt over the budget will do.)
+    StudyOptions options;
+    options.method = AlignmentMethod::Fast;
+    options.mode = StudyMode::Hardware;
+    options.randomDesigns = true;
+    options.designRanges.minRings = 6;
+    options.designRanges.maxRings = 8;
+    options.seed = 31;
+    const StudyTrial checked = runStudyTrial(options, 8);
+    options.fast.retry.widthRatio = 0;
+    const StudyTrial unchecked = runStudyTrial(options, 8);
+    auto has = [](const StudyTrial& t, const std::string& prefix) {
+        for (const StageSummary& s : t.stages)
+            if (s.stage.rfind(prefix, 0) == 0) return true;
+        return false;
+    };
+    ASSERT_TRUE(has(unchecked, "retry")) << "no longer over the retry budget: pick another trial";
+    EXPECT_TRUE(unchecked.success);
+    EXPECT_TRUE(has(checked, "aligned-check"));
+    EXPECT_FALSE(has(checked, "retry"));
+    EXPECT_TRUE(checked.success);
+    EXPECT_LT(checked.reads, unchecked.reads / 2);
+}
+
+TEST(FastHardware, AnAttemptLeftOffTargetIsStillRetried) {
+    // The trapped chip of HardPathRunsAgainFromTheSecondHomeAndKeepsTheBetter,
+    // with its design given: the check must not take a trapped state for an aligned one.
+    const std::uint64_t seed = trialSeed(2, 9420);
+    const FilterDesign design = loadDesign("paper5");
+    FastOptions options;
+    options.model.design = design;
+    ChipStation station(randomChip(seed, design), 1550.0, seed ^ 0x5EEDULL);
+    const AlignmentResult r = alignFast(station, options);
+    bool retried = false;
+    for (const StageSummary& stage : r.stages) retried = retried || stage.stage == "retry through-pass";
+    EXPECT_TRUE(retried);
+    EXPECT_LT(station.simulatedChip()->dropShortfallDb(1550.0, r.codes), 0.2);
+}
+
 TEST(FastHardware, CodesStayInRange) {
     const FilterDesign design = loadDesign("paper5");
     for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {

@@ -91,6 +91,34 @@ TEST(FilterModel, SingleRingMatchesClosedForm) {
     }
 }
 
+TEST(FilterModel, AlignedHalfWidthOfOneRingIsTheClosedForm) {
+    // |drop|^2 = k0 k1 a / |1 - g e^{-i phi}|^2 with g = t0 t1 a: half the
+    // peak where 1 + g^2 - 2 g cos w = 2 (1 - g)^2.
+    FilterDesign d = loadDesign("paper5");
+    d.kappa = {std::sqrt(0.3), std::sqrt(0.2)};
+    d.lossDbPerCm = 35.0;
+    const double g = std::sqrt(1 - 0.3) * std::sqrt(1 - 0.2) * d.roundTripAmplitude();
+    const double w = std::acos((1 + g * g - 2 * (1 - g) * (1 - g)) / (2 * g));
+    EXPECT_NEAR(FilterResponse(d).alignedHalfWidthRad(0), w, 1e-9);
+}
+
+TEST(FilterModel, AlignedHalfWidthsHalveTheDropOfEachRing) {
+    const FilterResponse response(loadDesign("paper5"));
+    const double peak = response.alignedDropPower();
+    for (int ring = 0; ring < response.ringCount(); ++ring) {
+        const double w = response.alignedHalfWidthRad(ring);
+        ASSERT_GT(w, 0.0);
+        ASSERT_LT(w, M_PI);
+        std::vector<double> phase(response.ringCount(), 0.0);
+        for (double sign : {-1.0, 1.0}) {
+            phase[ring] = sign * w;
+            EXPECT_NEAR(response.dropPower(phase), 0.5 * peak, 1e-9 * peak) << "ring " << ring;
+            phase[ring] = sign * 0.9 * w;
+            EXPECT_GT(response.dropPower(phase), 0.5 * peak) << "ring " << ring;
+        }
+    }
+}
+
 TEST(FilterModel, InverseDropIsSinusoidalInEachRingPhase) {
     // 1/|T_D|^2 = A + B cos(phi_i) + C sin(phi_i) with the other rings held:
     // three readings fix A, B, C; every other phase must then be predicted exactly.
