@@ -28,43 +28,97 @@ void validate(const RetargetOptions& o, int rings) {
 
 }  // namespace
 
+namespace {
+
+// One choice of whole periods per ring (-1, 0, +1) and the setting it needs.
+struct PeriodSetting {
+    double excess = std::numeric_limits<double>::infinity();  // drive beyond the heaters' range
+    double power = std::numeric_limits<double>::infinity();
+    std::vector<double> codes;  // clamped into the range
+    // in range and with less power; else nearer the range
+    bool better(const PeriodSetting& o) const {
+        if (excess > 1e-9 || o.excess > 1e-9) return excess < o.excess - 1e-12;
+        return power < o.power;
+    }
+};
+
+// The heaters' physics of a re-targeting: their phase now, the phase the
+// target needs, the crosstalk to undo.
+struct RetargetPhysics {
+    int n = 0;
+    std::vector<double> fullScaleRad;
+    Eigen::MatrixXd inverseCrosstalk;
+    Eigen::VectorXd ownRad;  // each heater's own phase at the start codes
+    double shiftRad = 0;     // every ring's phase change the new target asks for
+    double topDrive = 1, codeMax = 1;
+
+    PeriodSetting at(const std::vector<int>& periods) const {
+        Eigen::VectorXd want = Eigen::VectorXd::Constant(n, shiftRad);
+        for (int i = 0; i < n; ++i) want[i] += kTwoPi * periods[i];
+        const Eigen::VectorXd h = ownRad + inverseCrosstalk * want;
+        PeriodSetting s{0, 0, std::vector<double>(n)};
+        for (int j = 0; j < n; ++j) {
+            const double drive = h[j] / fullScaleRad[j];
+            s.excess += std::max(0.0, -drive) + std::max(0.0, drive - topDrive);
+            s.codes[j] = codeMax * std::sqrt(std::clamp(drive, 0.0, topDrive));
+            s.power += drive;
+        }
+        return s;
+    }
+};
+
+// Every combination up to 8 rings (3^8 = 6561); beyond, one ring's period
+// at a time from none moved, while it helps.
+PeriodSetting bestPeriods(const RetargetPhysics& p) {
+    std::vector<int> periods(p.n, 0);
+    PeriodSetting best = p.at(periods);
+    if (p.n <= 8) {
+        const int combos = static_cast<int>(std::pow(3, p.n));
+        for (int m = 0; m < combos; ++m) {
+            for (int i = 0, c = m; i < p.n; ++i, c /= 3) periods[i] = c % 3 - 1;
+            const PeriodSetting s = p.at(periods);
+            if (s.better(best)) best = s;
+        }
+        return best;
+    }
+    for (bool improved = true; improved;) {
+        improved = false;
+        for (int i = 0; i < p.n; ++i)
+            for (int c : {-1, 0, 1}) {
+                std::vector<int> trial = periods;
+                trial[i] = c;
+                const PeriodSetting s = p.at(trial);
+                if (s.better(best)) best = s, periods = trial, improved = true;
+            }
+    }
+    return best;
+}
+
+}  // namespace
+
+// Each ring's target phase may move by whole periods: the combination that
+// keeps every heater in range with the least power. Out of reach within the
+// limit: the nearest one (least drive beyond the range), clamped into it; the
+// run then falls short, and its limits name the rings held at an end.
 std::vector<double> predictRetargetCodes(const RetargetOptions& o, double codeMax, double codeLimit) {
-    const int n = o.design.ringCount();
-    validate(o, n);
-    const std::vector<double> fullScale = o.calibration.fullScalePhaseRad(o.fullScaleV);
-    const Eigen::MatrixXd x = o.calibration.hasCrosstalk() ? o.calibration.crosstalk : Eigen::MatrixXd::Identity(n, n);
-    const Eigen::MatrixXd inverse = x.inverse();
+    RetargetPhysics p;
+    p.n = o.design.ringCount();
+    validate(o, p.n);
+    p.fullScaleRad = o.calibration.fullScalePhaseRad(o.fullScaleV);
+    const Eigen::MatrixXd x =
+        o.calibration.hasCrosstalk() ? o.calibration.crosstalk : Eigen::MatrixXd::Identity(p.n, p.n);
+    p.inverseCrosstalk = x.inverse();
     // a longer wavelength lowers every ring's round-trip phase by 2 pi dlambda / FSR: the heaters make it up
     const double fsrNm = o.design.lambda0Nm * o.design.lambda0Nm / (o.design.ng * o.design.ringLengthUm * 1e3);
-    const double shiftRad = kTwoPi * (o.toTargetNm - o.fromTargetNm) / fsrNm;
-    Eigen::VectorXd own(n);
-    for (int j = 0; j < n; ++j) {
+    p.shiftRad = kTwoPi * (o.toTargetNm - o.fromTargetNm) / fsrNm;
+    p.ownRad.resize(p.n);
+    for (int j = 0; j < p.n; ++j) {
         const double r = o.startCodes[j] / codeMax;
-        own[j] = fullScale[j] * r * r;
+        p.ownRad[j] = p.fullScaleRad[j] * r * r;
     }
-    const double topDrive = codeLimit / codeMax;
-    // each ring's target phase may move by whole periods: the combination that
-    // keeps every heater in range with the least power
-    std::vector<double> best;
-    double bestPower = std::numeric_limits<double>::infinity();
-    const int choices = 3, combos = n <= 8 ? static_cast<int>(std::pow(choices, n)) : 1;
-    for (int m = 0; m < combos; ++m) {
-        Eigen::VectorXd want = Eigen::VectorXd::Constant(n, shiftRad);
-        for (int i = 0, c = m; i < n; ++i, c /= choices) want[i] += kTwoPi * (c % choices - 1);
-        const Eigen::VectorXd h = own + inverse * want;
-        std::vector<double> codes(n);
-        double power = 0;
-        bool ok = true;
-        for (int j = 0; j < n && ok; ++j) {
-            const double drive = h[j] / fullScale[j];
-            if (drive < -1e-9 || std::sqrt(std::max(drive, 0.0)) > topDrive + 1e-9) ok = false;
-            codes[j] = codeMax * std::sqrt(std::max(drive, 0.0));
-            power += drive;
-        }
-        if (ok && power < bestPower) bestPower = power, best = codes;
-    }
-    if (best.empty()) throw InputError("re-targeting: no heater setting reaches the new target within the limit");
-    return best;
+    p.topDrive = (codeLimit / codeMax) * (codeLimit / codeMax);
+    p.codeMax = codeMax;
+    return bestPeriods(p).codes;
 }
 
 AlignmentResult retarget(Objective& objective, const RetargetOptions& o) {
@@ -87,20 +141,12 @@ AlignmentResult retarget(Objective& objective, const RetargetOptions& o) {
         scaffold.endStage(codes, here);
         // the polish probes a quarter of a ring's half-width of phase either side
         const FilterResponse response(o.design);
-        const double peak = response.alignedDropPower();
-        std::vector<double> phase(n, 0.0);
         const std::vector<double> fullScale = o.calibration.fullScalePhaseRad(o.fullScaleV);
         scaffold.beginStage("retarget-polish");
         for (int pass = 0; pass < o.polishPasses; ++pass)
             for (int i = 0; i < n; ++i) {
-                double lo = 0, hi = M_PI;
-                for (int k = 0; k < 40; ++k) {
-                    phase[i] = 0.5 * (lo + hi);
-                    (response.dropPower(phase) > 0.5 * peak ? lo : hi) = phase[i];
-                }
-                phase[i] = 0;
                 // probes half a half-width of phase either side (narrower on the second pass)
-                const double stepRad = 0.5 * lo / (pass + 1);
+                const double stepRad = 0.5 * response.alignedHalfWidthRad(i) / (pass + 1);
                 // phase per code at this setting: 2 s c / cmax^2
                 const double perCode = 2.0 * fullScale[i] * std::max(codes[i], 1.0) / (codeMax * codeMax);
                 const double step = std::max(1.0, std::round(stepRad / perCode));

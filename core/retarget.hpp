@@ -25,7 +25,9 @@ struct RetargetOptions {
 };
 
 // The settings that predict alignment at the new target (no reading): for
-// each ring the period (whole 2 pi) that keeps every heater within [0, limit codes].
+// each ring the period (whole 2 pi) that keeps every heater within [0, limit codes];
+// when no choice does, the one nearest the range, clamped into it (the run then
+// falls short, and its limits name the rings held at an end).
 std::vector<double> predictRetargetCodes(const RetargetOptions& options, double codeMax, double codeLimit);
 
 // Predicts, applies and polishes; result.codes applied on return. InputError on bad options.

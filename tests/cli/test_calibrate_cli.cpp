@@ -83,6 +83,25 @@ TEST(CalibrateCli, AlignKeepsItsCalibrationAndReTargetsFromTheSession) {
     std::remove(session.c_str());
 }
 
+// Re-targeting under a limit that leaves the new target out of reach: not
+// achieved (exit 1), and the ring held at the limit is named, as for an alignment.
+TEST(CalibrateCli, StartSessionBeyondTheLimitFallsShortAndNamesTheRing) {
+    const std::string session = tempPath("limit.json");
+    const CommandResult a = runRingalign("align --sim --seed 21 --design tworing --target 1550 --spectra none --session " +
+                                         shellQuote(session));
+    ASSERT_EQ(a.exitCode, 0) << a.err;
+    const CommandResult r = runRingalign("align --sim --seed 21 --design tworing --target 1550.6 --spectra none --json "
+                                         "--voltage-limit 1.5 --start-session " + shellQuote(session));
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_NE(r.err.find("its resonance lies beyond the 1.50 V limit"), std::string::npos) << r.err;
+    const nlohmann::json k = nlohmann::json::parse(r.out);
+    EXPECT_EQ(k["method"], "retarget");
+    ASSERT_TRUE(k["limits"].is_array()) << r.out;
+    ASSERT_FALSE(k["limits"].empty());
+    EXPECT_EQ(k["limits"][0]["limit_v"].get<double>(), 1.5);
+    std::remove(session.c_str());
+}
+
 TEST(CalibrateCli, StartSessionWithoutCalibrationSaysSoThenAligns) {
     const std::string session = tempPath("paper.json");
     // the paper method estimates no heater efficiency: its session holds no calibration

@@ -11,6 +11,7 @@
 #include "chip_station.hpp"
 #include "error.hpp"
 #include "paper_tables.hpp"
+#include "random_design.hpp"
 #include "retarget.hpp"
 
 using namespace ringalign;
@@ -157,6 +158,62 @@ TEST(Retarget, PredictionThroughTheInverseCrosstalkLandsOnTheNewTarget) {
             EXPECT_GT(sim.dropShortfallDb(1550.5, off), sim.dropShortfallDb(1550.5, codes) + 0.5);
         }
     }
+}
+
+// Beyond 8 rings the periods are searched one ring at a time: a 10-ring
+// filter moved across a third of its FSR still lands, and so does one not
+// moved at all (its own codes back).
+TEST(Retarget, PredictionLandsOnTenRings) {
+    const FilterDesign design = randomDesign(5, 10, 10).design;
+    ChipSpec chip = crosstalkChip(43, design, 0.0);  // no crosstalk: each ring's code alone
+    chip.dacBits = 16;  // a narrow 10-ring line is finer than an 8-bit code
+    const SimulatedChip sim(chip);
+    const double fsrNm = design.lambda0Nm * design.lambda0Nm / (design.ng * design.ringLengthUm * 1e3);
+    RetargetOptions o;
+    o.fromTargetNm = design.lambda0Nm;
+    const std::vector<double> offsets = sim.ringPhasesRad(o.fromTargetNm, std::vector<double>(10, 0.0));
+    for (int i = 0; i < 10; ++i) {  // the least heat that puts ring i on resonance
+        const double heatRad = std::fmod(std::fmod(-offsets[i], 2 * M_PI) + 2 * M_PI, 2 * M_PI);
+        const double fullScaleRad = 2 * M_PI * std::pow(chip.vMax / chip.v2piV[i], 2);
+        ASSERT_LT(heatRad, fullScaleRad) << "ring " << i << " out of range on this chip: pick another seed";
+        o.startCodes.push_back(chip.codeMax() * std::sqrt(heatRad / fullScaleRad));
+    }
+    ASSERT_LT(sim.dropShortfallDb(o.fromTargetNm, o.startCodes), 0.5);
+    o.calibration.v2piV = chip.v2piV;
+    o.calibration.crosstalk = chip.crosstalk;
+    o.design = design;
+    o.fullScaleV = chip.vMax;
+    o.toTargetNm = o.fromTargetNm;
+    const std::vector<double> same = predictRetargetCodes(o, chip.codeMax(), chip.codeMax());
+    for (size_t i = 0; i < same.size(); ++i) EXPECT_NEAR(same[i], o.startCodes[i], 1e-6) << "ring " << i;
+    o.toTargetNm = o.fromTargetNm + fsrNm / 3;
+    const std::vector<double> moved = predictRetargetCodes(o, chip.codeMax(), chip.codeMax());
+    EXPECT_LT(sim.dropShortfallDb(o.toTargetNm, moved), 0.5);
+}
+
+// A limit that leaves the new target out of reach: the nearest setting,
+// clamped into the range, not an error (the run falls short and says why).
+TEST(Retarget, OutOfReachWithinTheLimitGivesTheNearestSettingInRange) {
+    const FilterDesign design = loadDesign("tworing");
+    const ChipSpec chip = crosstalkChip(41, design, 0.0);
+    RetargetOptions o;
+    o.startCodes = trulyAlignedCodes(chip, 1550.0);
+    ASSERT_FALSE(o.startCodes.empty());
+    o.calibration.v2piV = chip.v2piV;
+    o.fromTargetNm = 1550.0;
+    o.toTargetNm = 1550.5;
+    o.design = design;
+    o.fullScaleV = chip.vMax;
+    const double limit = 0.2 * chip.codeMax();  // 20 % of full scale: 4 % of the heater's power
+    const std::vector<double> codes = predictRetargetCodes(o, chip.codeMax(), limit);
+    ASSERT_EQ(codes.size(), 2u);
+    bool atAnEnd = false;
+    for (double c : codes) {
+        EXPECT_GE(c, 0.0);
+        EXPECT_LE(c, limit + 1e-9);
+        atAnEnd = atAnEnd || c <= 1e-9 || c >= limit - 1e-9;
+    }
+    EXPECT_TRUE(atAnEnd);
 }
 
 TEST(Retarget, TableThreeStepsReTargetWithinTenReadsPerRing) {
