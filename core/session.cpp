@@ -1,4 +1,5 @@
 #include "session.hpp"
+#include "session_result.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -226,6 +227,7 @@ Session headerFromJson(const json& doc, const std::string& origin) {
     s.calibration = optionalObjectField(doc, "calibration", origin);
     s.parameters = doc.value("parameters", json());
     s.result = doc.value("result", json());
+    sessionResultFromJson(s.result, origin + ": result");  // a malformed result is refused here, named
     s.chip = doc.value("chip", json());
     if (doc.contains("metrics_before")) s.metricsBefore = metricsFromJson(doc["metrics_before"], origin + ": metrics_before");
     if (doc.contains("metrics_after")) s.metricsAfter = metricsFromJson(doc["metrics_after"], origin + ": metrics_after");

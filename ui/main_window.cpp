@@ -862,6 +862,12 @@ void MainWindow::redrawTrajectory() {
 
 void MainWindow::showSession(const Session& session) {
     samplePanel_->setSessionShown(true);
+    SessionResult result;  // a loaded session's was checked by sessionFromJson; a run's is core's own
+    try {
+        result = sessionResult(session);
+    } catch (const std::exception& e) {
+        logLine(QString("Session result unreadable (%1): codes and figures not shown").arg(e.what()));
+    }
     // The plots as they were at the session's end.
     if (std::isfinite(session.targetNm)) runTargetNm_ = session.targetNm;
     spectrumPlot_->setInitialSpectrum(session.spectrumBefore);
@@ -905,20 +911,19 @@ void MainWindow::showSession(const Session& session) {
     }
     appendReads(reads, phases);
     if (!session.reads.empty()) codes_ = session.reads.back().codes;
-    if (session.result.is_object() && session.result.contains("codes") && session.result["codes"].is_array())
-        codes_ = session.result["codes"].get<std::vector<double>>();
+    if (!result.codes.empty()) codes_ = result.codes;
     if (chip_) {
         heaterPlot_->setRange(rings, chip_->spec().voltageLimitV, chip_->spec().vMax);
         std::vector<double> volts;
         for (double c : codes_) volts.push_back(chip_->voltageForCode(c));
         heaterPlot_->setVoltages(volts);
-    } else if (session.result.is_object() && session.result.contains("voltages_v")) {
-        heaterPlot_->setVoltages(session.result["voltages_v"].get<std::vector<double>>());
+    } else if (!result.voltagesV.empty()) {
+        heaterPlot_->setVoltages(result.voltagesV);
     }
     if (chip_ || station_.connected) updateDetuningMap(codes_);
     redrawTrajectory();
 
-    statusPanel_->showSession(session);
+    statusPanel_->showSession(session, result);
     for (QwtPlot* plot : std::initializer_list<QwtPlot*>{spectrumPlot_, mapPlot_, heaterPlot_, convergencePlot_})
         plot->replot();
 }

@@ -8,18 +8,12 @@ namespace ringalign::ui {
 
 namespace {
 
-// A run's `limits` (the rings a heater voltage limit kept from resonance), for the result label.
-QString limitsText(const nlohmann::json& result) {
-    if (!result.is_object() || !result.contains("limits") || !result["limits"].is_array()) return {};
+// A run's limits (the rings a heater voltage limit kept from resonance), for the result label.
+QString limitsText(const std::vector<SessionResult::Limit>& limits) {
+    if (limits.empty()) return {};
     QStringList rings;
-    double limitV = 0;
-    for (const auto& l : result["limits"]) {
-        if (!l.is_object()) continue;
-        rings << QString("ring %1 needs up to %2 V").arg(l.value("ring", 0)).arg(l.value("full_fsr_v", 0.0), 0, 'f', 2);
-        limitV = l.value("limit_v", 0.0);
-    }
-    if (rings.isEmpty()) return {};
-    return QString(": %1 V limit (%2)").arg(limitV, 0, 'f', 2).arg(rings.join(", "));
+    for (const SessionResult::Limit& l : limits) rings << QString("ring %1 needs up to %2 V").arg(l.ring).arg(l.fullFsrV, 0, 'f', 2);
+    return QString(": %1 V limit (%2)").arg(limits.back().limitV, 0, 'f', 2).arg(rings.join(", "));
 }
 
 const QString kNone = QString::fromUtf8("—");
@@ -79,7 +73,7 @@ void StatusPanel::setError(const QString& what) { error_->setText(what.isEmpty()
 
 QString StatusPanel::error() const { return error_->text() == kNone ? QString() : error_->text(); }
 
-void StatusPanel::showSession(const Session& session) {
+void StatusPanel::showSession(const Session& session, const SessionResult& result) {
     const PassbandMetrics& m = session.metricsAfter;
     if (session.reads.empty()) {
         stage_->setText(kNone);
@@ -89,15 +83,12 @@ void StatusPanel::showSession(const Session& session) {
         setProgress(QString::fromStdString(session.reads.back().stage), static_cast<long>(session.reads.size()),
                     session.reads.back().timeS);
     }
-    const bool success = session.result.is_object() && session.result.value("success", false);
     // A journal is a run that never reached its end, whatever its header says.
-    result_->setText(!session.complete ? "cut off" : success ? "aligned" : "not aligned" + limitsText(session.result));
+    result_->setText(!session.complete ? "cut off" : result.success ? "aligned" : "not aligned" + limitsText(result.limits));
     passband_->setText(QString("IL %1, ripple %2").arg(formatFigure(m.insertionLossDb, 2, "dB"), formatFigure(m.rippleDb, 2, "dB")));
     centre_->setText(formatFigure(m.centerNm, 3, "nm"));
     band_->setText(formatFigure(m.bw1dbNm, 3, "nm"));
-    if (session.result.is_object() && session.result.contains("error") && session.result["error"].is_string() &&
-        !session.result["error"].get<std::string>().empty())
-        error_->setText(QString::fromStdString(session.result["error"].get<std::string>()));
+    if (!result.error.empty()) error_->setText(QString::fromStdString(result.error));
 }
 
 }  // namespace ringalign::ui

@@ -6,6 +6,7 @@
 
 #include "metrics.hpp"
 #include "session.hpp"
+#include "session_result.hpp"
 
 class QLabel;
 
@@ -25,8 +26,9 @@ public:
     void setError(const QString& what);   // "" clears it
     QString error() const;                // "" when none
     // A session as at its end: its last stage, reads and time, whether it
-    // aligned (a journal: "cut off"), the figures of its last spectrum and its error.
-    void showSession(const Session& session);
+    // aligned (a journal: "cut off"), the figures of its last spectrum and its
+    // result's error; `result` is sessionResult(session), parsed once by the caller.
+    void showSession(const Session& session, const SessionResult& result);
 
 private:
     QLabel *stage_, *reads_, *elapsed_, *result_, *passband_, *centre_, *band_, *error_;

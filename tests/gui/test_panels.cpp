@@ -33,6 +33,9 @@ Session finishedSession(bool success) {
     return s;
 }
 
+// As the window does: the result parsed once, then shown.
+void show(StatusPanel& status, const Session& s) { status.showSession(s, sessionResult(s)); }
+
 }  // namespace
 
 class PanelsTest : public QObject {
@@ -40,7 +43,7 @@ class PanelsTest : public QObject {
 private slots:
     void statusShowsASessionsEnd() {
         StatusPanel status;
-        status.showSession(finishedSession(true));
+        show(status, finishedSession(true));
         QCOMPARE(text(status, "resultLabel"), QString("aligned"));
         QCOMPARE(text(status, "stageLabel"), QString("polish"));
         QCOMPARE(text(status, "readsLabel"), QString("2"));
@@ -50,12 +53,16 @@ private slots:
         QCOMPARE(text(status, "bandLabel"), QString::fromUtf8("—"));  // not measurable: a dash, never "nan"
         QVERIFY(status.error().isEmpty());
 
-        status.showSession(finishedSession(false));
+        show(status, finishedSession(false));
         QCOMPARE(text(status, "resultLabel"), QString("not aligned"));
+        Session limited = finishedSession(false);
+        limited.result["limits"] = {{{"ring", 3}, {"limit_v", 2.0}, {"full_fsr_v", 2.613}, {"at", "limit"}}};
+        show(status, limited);
+        QCOMPARE(text(status, "resultLabel"), QString("not aligned: 2.00 V limit (ring 3 needs up to 2.61 V)"));
         Session journal = finishedSession(true);
         journal.complete = false;  // a journal: cut off, whatever its header says
         journal.result["error"] = "board: no reply";
-        status.showSession(journal);
+        show(status, journal);
         QCOMPARE(text(status, "resultLabel"), QString("cut off"));
         QCOMPARE(status.error(), QString("board: no reply"));
 
