@@ -33,6 +33,7 @@
 #include <QVBoxLayout>
 #include <cmath>
 
+#include "alignment_panel.hpp"
 #include "chip.hpp"
 #include "detuning_map.hpp"
 #include "filter_design.hpp"
@@ -60,12 +61,6 @@ namespace ringalign::ui {
 namespace {
 
 constexpr int kMaxRecentFiles = 8;
-
-QPushButton* makeButton(const QString& text, const QString& name, QWidget* parent) {
-    auto* button = new QPushButton(text, parent);
-    button->setObjectName(name);
-    return button;
-}
 
 }  // namespace
 
@@ -111,6 +106,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     workerThread_.start();
 
     setCentralWidget(buildPlots());
+    buildHoldDock();  // before the controls dock, as the window always laid them out
     auto* controlsDock = new QDockWidget("Station and alignment", this);
     controlsDock->setObjectName("controlsDock");
     controlsDock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
@@ -183,35 +179,8 @@ QWidget* MainWindow::buildControls() {
     stationPanel_ = new StationPanel;
     layout->addWidget(stationPanel_, 1);
 
-    // Alignment
-    auto* alignBox = new QGroupBox("Alignment");
-    auto* alignForm = new QFormLayout(alignBox);
-    targetSpin_ = new QDoubleSpinBox;
-    targetSpin_->setObjectName("targetSpin");
-    targetSpin_->setRange(1260, 1675);  // O to U band: what tunable lasers cover
-    targetSpin_->setDecimals(3);
-    targetSpin_->setSingleStep(0.1);
-    targetSpin_->setValue(1550.6);
-    targetSpin_->setSuffix(" nm");
-    alignForm->addRow("Target λ", targetSpin_);
-    methodCombo_ = new QComboBox;
-    methodCombo_->setObjectName("methodCombo");
-    methodCombo_->addItem("fast", "fast");
-    methodCombo_->addItem("paper", "paper");
-    methodCombo_->setItemData(0, "Through-port pass, then fits along each ring (few hundred reads)", Qt::ToolTipRole);
-    methodCombo_->setItemData(1, "Coordinate descent then Nelder-Mead (Mak et al. 2015)", Qt::ToolTipRole);
-    alignForm->addRow("Method", methodCombo_);
-    alignButton_ = makeButton("Align to λ", "alignButton", alignBox);
-    alignButton_->setDefault(true);
-    abortButton_ = makeButton("Abort", "abortButton", alignBox);
-    measureButton_ = makeButton("Measure spectrum", "measureButton", alignBox);
-    auto* runRow = new QHBoxLayout;
-    runRow->addWidget(alignButton_, 2);
-    runRow->addWidget(abortButton_, 1);
-    alignForm->addRow(runRow);
-    alignForm->addRow(measureButton_);
-    buildHoldControls(alignBox, alignForm);
-    layout->addWidget(alignBox);
+    alignmentPanel_ = new AlignmentPanel;
+    layout->addWidget(alignmentPanel_);
 
     samplePanel_ = new SamplePanel;
     connect(samplePanel_, &SamplePanel::relabelSession, this, &MainWindow::relabelSession);
@@ -249,17 +218,18 @@ QWidget* MainWindow::buildControls() {
         const bool keep = choice == HeaterChoice::Keep;
         QMetaObject::invokeMethod(worker_, [w = worker_, keep] { w->disconnectStation(keep); });
     });
-    connect(alignButton_, &QPushButton::clicked, this, &MainWindow::startAlignment);
-    connect(abortButton_, &QPushButton::clicked, this, &MainWindow::abortAlignment);
-    connect(measureButton_, &QPushButton::clicked, this, [this] {
+    connect(alignmentPanel_, &AlignmentPanel::alignRequested, this, &MainWindow::startAlignment);
+    connect(alignmentPanel_, &AlignmentPanel::abortRequested, this, &MainWindow::abortAlignment);
+    connect(alignmentPanel_, &AlignmentPanel::holdRequested, this, &MainWindow::startHold);
+    connect(alignmentPanel_, &AlignmentPanel::measureRequested, this, [this] {
         if (!station_.connected || running_ || busy_) return;
         busy_ = measuring_ = true;
         updateControls();
-        spectrumPlot_->setReferenceNm(targetSpin_->value());
-        const double center = targetSpin_->value();
+        const double center = alignmentPanel_->targetNm();
+        spectrumPlot_->setReferenceNm(center);
         QMetaObject::invokeMethod(worker_, [w = worker_, center] { w->measureSpectrum(center); });
     });
-    connect(targetSpin_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this](double nm) {
+    connect(alignmentPanel_, &AlignmentPanel::targetChanged, this, [this](double nm) {
         if (!running_) spectrumPlot_->setReferenceNm(nm);
         if (!running_ && !codes_.empty()) updateDetuningMap(codes_);
         spectrumPlot_->replot();
@@ -415,10 +385,8 @@ void MainWindow::loadSettings() {
     stationPanel_->loadSettings(settings);
     trafficCheck_->setChecked(settings.value("log/showTraffic", true).toBool());
     worker_->setTrafficShown(trafficCheck_->isChecked());
-    targetSpin_->setValue(settings.value("align/targetNm", 1550.6).toDouble());
-    const int method = methodCombo_->findData(settings.value("align/method", "fast").toString());
-    methodCombo_->setCurrentIndex(std::max(0, method));
-    spectrumPlot_->setReferenceNm(targetSpin_->value());
+    alignmentPanel_->loadSettings(settings);
+    spectrumPlot_->setReferenceNm(alignmentPanel_->targetNm());
     if (!restoreGeometry(settings.value("window/geometry").toByteArray())) resize(1500, 940);
     restoreState(settings.value("window/state").toByteArray());
 }
@@ -427,8 +395,7 @@ void MainWindow::saveSettings() const {
     QSettings settings;
     stationPanel_->saveSettings(settings);
     settings.setValue("log/showTraffic", trafficCheck_->isChecked());
-    settings.setValue("align/targetNm", targetSpin_->value());
-    settings.setValue("align/method", methodCombo_->currentData().toString());
+    alignmentPanel_->saveSettings(settings);
     settings.setValue("window/geometry", saveGeometry());
     settings.setValue("window/state", saveState());
 }
@@ -469,17 +436,13 @@ void MainWindow::connectDemoDie(const QString& die) {
     });
 }
 
-void MainWindow::setTargetNm(double nm) { targetSpin_->setValue(nm); }
-
-void MainWindow::setMethod(const QString& method) {
-    const int index = methodCombo_->findData(method);
-    if (index >= 0) methodCombo_->setCurrentIndex(index);
-}
+void MainWindow::setTargetNm(double nm) { alignmentPanel_->setTargetNm(nm); }
+void MainWindow::setMethod(const QString& method) { alignmentPanel_->setMethod(method); }
 
 void MainWindow::startAlignment() {
     if (!station_.connected || running_ || busy_) return;
-    runTargetNm_ = targetSpin_->value();
-    const QString method = methodCombo_->currentData().toString();
+    runTargetNm_ = alignmentPanel_->targetNm();
+    const QString method = alignmentPanel_->method();
     running_ = true;
     snapshotsApplied_ = 0;
     lastAbortLatencyMs_ = -1;
@@ -623,13 +586,8 @@ void MainWindow::setState(const QString& text, const QString& color) { stationPa
 void MainWindow::updateControls() {
     const bool idle = !running_ && !busy_;
     stationPanel_->setIdle(idle, station_.connected);
-    alignButton_->setEnabled(idle && station_.connected);
-    measureButton_->setEnabled(idle && station_.connected);
-    abortButton_->setEnabled(running_ || measuring_);
-    holdButton_->setEnabled(idle && station_.connected);
+    alignmentPanel_->setState(station_.connected, idle, running_, running_ || measuring_);
     heaterPanel_->setEnabled(idle && station_.connected);  // never while a run or hold drives them
-    targetSpin_->setEnabled(!running_);
-    methodCombo_->setEnabled(!running_);
 }
 
 void MainWindow::logLine(const QString& line) {
@@ -660,7 +618,7 @@ void MainWindow::showError(const QString& what) {
 void MainWindow::onConnected(const StationInfo& info) {
     busy_ = false;
     station_ = info;
-    runTargetNm_ = targetSpin_->value();
+    runTargetNm_ = alignmentPanel_->targetNm();
     chip_ = info.chip ? std::make_unique<SimulatedChip>(*info.chip) : nullptr;
     codes_.assign(static_cast<size_t>(info.ringCount), 0.0);
     setState(QString("Connected: %1").arg(info.description), "#2e7d32");
@@ -702,7 +660,7 @@ void MainWindow::onConnected(const StationInfo& info) {
     if (!info.chip) return;
     busy_ = true;
     updateControls();
-    const double center = targetSpin_->value();
+    const double center = alignmentPanel_->targetNm();
     QMetaObject::invokeMethod(worker_, [w = worker_, center] { w->measureSpectrum(center); });
 }
 
@@ -729,9 +687,9 @@ void MainWindow::onSpectrum(const Spectrum& spectrum, const std::vector<double>&
     busy_ = measuring_ = false;
     spectrumPlot_->setInitialSpectrum(Spectrum{});
     spectrumPlot_->setCurrentSpectrum(spectrum);
-    spectrumPlot_->setReferenceNm(targetSpin_->value());
+    spectrumPlot_->setReferenceNm(alignmentPanel_->targetNm());
     if (!voltagesV.empty()) heaterPlot_->setVoltages(voltagesV);
-    const PassbandMetrics m = measurePassband(spectrum, targetSpin_->value());
+    const PassbandMetrics m = measurePassband(spectrum, alignmentPanel_->targetNm());
     logLine(QString("Spectrum %1–%2 nm, %3 points: peak drop %4 at %5")
                 .arg(spectrum.wavelengthNm.front(), 0, 'f', 2)
                 .arg(spectrum.wavelengthNm.back(), 0, 'f', 2)
@@ -810,7 +768,7 @@ void MainWindow::resetRunPlots() {
     mapPlot_->setTrajectory({});
     // The spectrum before the run stays, dimmed, for comparison.
     if (!spectrumPlot_->currentSpectrum().empty()) spectrumPlot_->setInitialSpectrum(spectrumPlot_->currentSpectrum());
-    spectrumPlot_->setReferenceNm(running_ ? runTargetNm_ : targetSpin_->value());
+    spectrumPlot_->setReferenceNm(running_ ? runTargetNm_ : alignmentPanel_->targetNm());
     statusPanel_->clearProgress();
 }
 
@@ -831,7 +789,7 @@ void MainWindow::updateDetuningMap(const std::vector<double>& codes) {
         mapPlot_->setNote("Choose two different rings");
         return;
     }
-    const double target = running_ ? runTargetNm_ : targetSpin_->value();
+    const double target = running_ ? runTargetNm_ : alignmentPanel_->targetNm();
     if (chip_) {
         // The true drop map at the target with the other rings where they are now.
         const std::vector<double> phases = chip_->ringPhasesRad(target, codes.empty() ? codes_ : codes);

@@ -35,6 +35,7 @@ class HeaterPlot;
 class ConvergencePlot;
 class HoldCharts;
 class HeaterPanel;
+class AlignmentPanel;
 class SamplePanel;
 class PlotNavigator;
 class StationPanel;
@@ -109,13 +110,10 @@ signals:
 
 protected:
     void closeEvent(QCloseEvent* event) override;
-    // The hold (main_window_hold.cpp): controls, strip charts in a dock, the worker's progress.
-    void buildHoldControls(QWidget* box, QFormLayout* form);
+    // The hold (main_window_hold.cpp): strip charts in a dock, the worker's progress.
+    void buildHoldDock();
     void onHoldProgress(const HoldTrace& trace);
     void onHoldFinished(const HoldOutcome& outcome);
-    QPushButton* holdButton_ = nullptr;
-    QDoubleSpinBox* holdSecondsSpin_ = nullptr;
-    QLineEdit* driftEdit_ = nullptr;
     HoldCharts* holdCharts_ = nullptr;
     // The worker's heater voltages (blocking; the worker is idle when asked).
     std::vector<double> heaterVoltagesNow();
@@ -163,12 +161,7 @@ private:
     double fsrNm() const;
 
     StationPanel* stationPanel_ = nullptr;  // wafer, ports, profile, Connect, the state line
-    // Alignment
-    QDoubleSpinBox* targetSpin_ = nullptr;
-    QComboBox* methodCombo_ = nullptr;
-    QPushButton* alignButton_ = nullptr;
-    QPushButton* abortButton_ = nullptr;
-    QPushButton* measureButton_ = nullptr;
+    AlignmentPanel* alignmentPanel_ = nullptr;  // target, method, Align/Abort/Measure, hold settings
     StatusPanel* statusPanel_ = nullptr;    // stage, reads, result, figures, last error
     QPlainTextEdit* logPane_ = nullptr;
     QCheckBox* trafficCheck_ = nullptr;

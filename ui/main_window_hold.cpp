@@ -1,5 +1,5 @@
-// The window's hold: the Hold button and its settings in the Alignment box,
-// the strip charts in a dock, the lock state in the status line.
+// The window's hold: started from the Alignment box's Hold, the strip charts
+// in a dock, the lock state in the status line.
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
@@ -8,6 +8,7 @@
 #include <QLineEdit>
 #include <QPushButton>
 
+#include "alignment_panel.hpp"
 #include "drift.hpp"
 #include "error.hpp"
 #include "hold_charts.hpp"
@@ -19,29 +20,7 @@
 
 namespace ringalign::ui {
 
-void MainWindow::buildHoldControls(QWidget* box, QFormLayout* form) {
-    holdButton_ = new QPushButton("Hold", box);
-    holdButton_->setObjectName("holdButton");
-    holdButton_->setToolTip("Align, then keep the filter aligned while the chip drifts (Abort stops; heaters stay)");
-    holdSecondsSpin_ = new QDoubleSpinBox;
-    holdSecondsSpin_->setObjectName("holdSecondsSpin");
-    holdSecondsSpin_->setRange(0, 1e6);
-    holdSecondsSpin_->setDecimals(1);
-    holdSecondsSpin_->setValue(30);
-    holdSecondsSpin_->setSuffix(" s");
-    holdSecondsSpin_->setSpecialValueText("until Abort");
-    holdSecondsSpin_->setToolTip("How long to hold (simulated time on a simulator)");
-    driftEdit_ = new QLineEdit("ramp:1");
-    driftEdit_->setObjectName("driftEdit");
-    driftEdit_->setToolTip("Simulators: the chip's temperature against time (ramp:K_PER_S, sine:AMPLITUDE_K:PERIOD_S, "
-                           "walk:K_PER_SQRT_S, step:K[:AT_S], none)");
-    auto* row = new QHBoxLayout;
-    row->addWidget(holdButton_, 1);
-    row->addWidget(holdSecondsSpin_, 1);
-    form->addRow(row);
-    form->addRow("Drift (simulator)", driftEdit_);
-    connect(holdButton_, &QPushButton::clicked, this, &MainWindow::startHold);
-
+void MainWindow::buildHoldDock() {
     holdCharts_ = new HoldCharts;
     auto* dock = new QDockWidget("Hold", this);
     dock->setObjectName("holdDock");
@@ -51,21 +30,18 @@ void MainWindow::buildHoldControls(QWidget* box, QFormLayout* form) {
     dock->hide();  // until a hold starts
 }
 
-void MainWindow::setHold(double seconds, const QString& drift) {
-    holdSecondsSpin_->setValue(seconds);
-    driftEdit_->setText(drift);
-}
+void MainWindow::setHold(double seconds, const QString& drift) { alignmentPanel_->setHold(seconds, drift); }
 
 void MainWindow::startHold() {
     if (!station_.connected || running_ || busy_) return;
-    const QString drift = station_.chip ? driftEdit_->text().trimmed() : QString();
+    const QString drift = station_.chip ? alignmentPanel_->drift() : QString();
     try {
         parseDriftProfile(drift.toStdString());
     } catch (const InputError& e) {
         showError(e.what());
         return;
     }
-    runTargetNm_ = targetSpin_->value();
+    runTargetNm_ = alignmentPanel_->targetNm();
     running_ = true;
     statusPanel_->startRun("holding…");
     holdCharts_->clear(station_.ringCount);
@@ -73,7 +49,7 @@ void MainWindow::startHold() {
     updateControls();
     setState(QString("Aligning, then holding: %1").arg(station_.description), "#b8860b");
     lastJournal_ = journalPathForNewRun();
-    const double target = runTargetNm_, seconds = holdSecondsSpin_->value();
+    const double target = runTargetNm_, seconds = alignmentPanel_->holdSeconds();
     logLine(QString("Hold at %1 nm for %2 (drift %3, journal %4)")
                 .arg(target, 0, 'f', 3)
                 .arg(seconds > 0 ? QString("%1 s").arg(seconds) : QString("until Abort"))

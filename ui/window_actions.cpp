@@ -7,6 +7,7 @@
 #include <QMenuBar>
 #include <QPushButton>
 
+#include "alignment_panel.hpp"
 #include "log_file.hpp"
 #include "main_window.hpp"
 #include "station_panel.hpp"
@@ -33,9 +34,9 @@ void MainWindow::buildRunMenus() {
     add(station, stationPanel_->connectButton(), QKeySequence(Qt::CTRL | Qt::Key_K));
     add(station, stationPanel_->disconnectButton(), QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_K));
     QMenu* alignment = menuBar()->addMenu("&Alignment");
-    add(alignment, alignButton_, QKeySequence(Qt::CTRL | Qt::Key_Return));
-    add(alignment, abortButton_, QKeySequence(Qt::Key_Escape));
-    add(alignment, measureButton_, QKeySequence(Qt::CTRL | Qt::Key_M));
+    add(alignment, alignmentPanel_->alignButton(), QKeySequence(Qt::CTRL | Qt::Key_Return));
+    add(alignment, alignmentPanel_->abortButton(), QKeySequence(Qt::Key_Escape));
+    add(alignment, alignmentPanel_->measureButton(), QKeySequence(Qt::CTRL | Qt::Key_M));
 }
 
 QString MainWindow::openDefaultLogFile() {

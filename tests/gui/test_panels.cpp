@@ -1,14 +1,18 @@
 // The window's panels on their own: the Status box shows a session's end as
 // the window would (aligned, not aligned, cut off, its figures and error);
+// the Alignment box asks for a run, an abort, a sweep or a hold only when its
+// state allows, says a typed target, and keeps target and method;
 // the Station box asks for what its controls say (a die, a random chip, the
 // hardware with a watchdog the board accepts) and keeps it between launches.
 #include <QtTest>
 #include <QLabel>
+#include <QLineEdit>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSpinBox>
 #include <QTabWidget>
 
+#include "alignment_panel.hpp"
 #include "gui_test_support.hpp"
 #include "station_panel.hpp"
 #include "status_panel.hpp"
@@ -115,6 +119,60 @@ private slots:
         again.loadSettings(settings);
         QCOMPARE(again.hardwareRequest().boardPort, QString("/tmp/board-link"));
         QCOMPARE(again.findChild<QTabWidget*>("stationTabs")->currentIndex(), 1);
+    }
+
+    void alignmentAsksOnlyWhatItsStateAllows() {
+        AlignmentPanel panel;
+        panel.show();  // key clicks go to a shown widget
+        QSignalSpy align(&panel, &AlignmentPanel::alignRequested);
+        QSignalSpy abort(&panel, &AlignmentPanel::abortRequested);
+        QSignalSpy measure(&panel, &AlignmentPanel::measureRequested);
+        QSignalSpy hold(&panel, &AlignmentPanel::holdRequested);
+        QSignalSpy target(&panel, &AlignmentPanel::targetChanged);
+        auto clickAll = [&] {
+            for (QPushButton* b : {panel.alignButton(), panel.abortButton(), panel.measureButton(), panel.holdButton()})
+                QTest::mouseClick(b, Qt::LeftButton);
+        };
+        auto counts = [&] { return QList<int>{align.count(), abort.count(), measure.count(), hold.count()}; };
+
+        panel.setState(false, true, false, false);  // no station: nothing to run, nothing to abort
+        clickAll();
+        QCOMPARE(counts(), (QList<int>{0, 0, 0, 0}));
+        panel.setState(true, true, false, false);  // connected and idle: run, sweep, hold; no abort
+        clickAll();
+        QCOMPARE(counts(), (QList<int>{1, 0, 1, 1}));
+        panel.setState(true, false, true, true);  // a run: only Abort; the target stays as the run took it
+        clickAll();
+        QCOMPARE(counts(), (QList<int>{1, 1, 1, 1}));
+        QVERIFY(!panel.findChild<QDoubleSpinBox*>("targetSpin")->isEnabled());
+        QVERIFY(!panel.findChild<QComboBox*>("methodCombo")->isEnabled());
+        panel.setState(true, false, false, true);  // a sweep: Abort stops it, the target may change
+        QVERIFY(panel.abortButton()->isEnabled() && !panel.alignButton()->isEnabled());
+        QVERIFY(panel.findChild<QDoubleSpinBox*>("targetSpin")->isEnabled());
+
+        auto* spin = panel.findChild<QDoubleSpinBox*>("targetSpin");
+        spin->selectAll();
+        QTest::keyClicks(spin, "1551.250");
+        QTest::keyClick(spin, Qt::Key_Enter);
+        QVERIFY(target.count() >= 1);
+        QCOMPARE(target.last().at(0).toDouble(), 1551.25);
+        QCOMPARE(panel.targetNm(), 1551.25);
+        panel.setMethod("paper");
+        QCOMPARE(panel.method(), QString("paper"));
+        panel.setMethod("no such method");
+        QCOMPARE(panel.method(), QString("paper"));
+        panel.findChild<QLineEdit*>("driftEdit")->setText("  sine:0.5:20 ");
+        panel.findChild<QDoubleSpinBox*>("holdSecondsSpin")->setValue(12.5);
+        QCOMPARE(panel.drift(), QString("sine:0.5:20"));
+        QCOMPARE(panel.holdSeconds(), 12.5);
+
+        QSettings settings;
+        panel.saveSettings(settings);
+        AlignmentPanel again;
+        QCOMPARE(again.targetNm(), 1550.6);
+        again.loadSettings(settings);
+        QCOMPARE(again.targetNm(), 1551.25);
+        QCOMPARE(again.method(), QString("paper"));
     }
 };
 
