@@ -45,6 +45,7 @@
 #include "metrics.hpp"
 #include "log_file.hpp"
 #include "plot_export.hpp"
+#include "plot_deck.hpp"
 #include "plots.hpp"
 #include "profile_picker.hpp"
 #include "sample_panel.hpp"
@@ -92,12 +93,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(worker_, &StationWorker::holdFinished, this, &MainWindow::onHoldFinished);
     connect(worker_, &StationWorker::spectrumMeasured, this, &MainWindow::onSpectrum);
     connect(worker_, &StationWorker::spectrumProgress, this, [this](const Spectrum& partial, int total) {
-        spectrumPlot_->setCurrentSpectrum(partial);  // the sweep drawn as it comes in, on its whole span
+        plots_->spectrum()->setCurrentSpectrum(partial);  // the sweep drawn as it comes in, on its whole span
         if (partial.size() >= 2 && static_cast<int>(partial.size()) < total)
-            spectrumPlot_->setAxisScale(QwtPlot::xBottom, partial.wavelengthNm.front(),
+            plots_->spectrum()->setAxisScale(QwtPlot::xBottom, partial.wavelengthNm.front(),
                                         partial.wavelengthNm.front() + (partial.wavelengthNm[1] - partial.wavelengthNm[0]) * (total - 1));
         statusPanel_->setStage(QString("spectrum: %1 of %2 points").arg(partial.size()).arg(total));
-        spectrumPlot_->replot();
+        plots_->spectrum()->replot();
     });
     connect(worker_, &StationWorker::failed, this, &MainWindow::onFailed);
     connect(worker_, &StationWorker::log, this, &MainWindow::logLine);
@@ -105,7 +106,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     workerThread_.setObjectName("station");
     workerThread_.start();
 
-    setCentralWidget(buildPlots());
+    plots_ = new PlotDeck;
+    setCentralWidget(plots_);
+    connect(plots_, &PlotDeck::mapRingsChanged, this, [this](int x, int y) {
+        worker_->setMapRings(x, y);
+        updateDetuningMap(codes_);
+        plots_->map()->replot();
+    });
     buildHoldDock();  // before the controls dock, as the window always laid them out
     auto* controlsDock = new QDockWidget("Station and alignment", this);
     controlsDock->setObjectName("controlsDock");
@@ -226,64 +233,16 @@ QWidget* MainWindow::buildControls() {
         busy_ = measuring_ = true;
         updateControls();
         const double center = alignmentPanel_->targetNm();
-        spectrumPlot_->setReferenceNm(center);
+        plots_->spectrum()->setReferenceNm(center);
         QMetaObject::invokeMethod(worker_, [w = worker_, center] { w->measureSpectrum(center); });
     });
     connect(alignmentPanel_, &AlignmentPanel::targetChanged, this, [this](double nm) {
-        if (!running_) spectrumPlot_->setReferenceNm(nm);
+        if (!running_) plots_->spectrum()->setReferenceNm(nm);
         if (!running_ && !codes_.empty()) updateDetuningMap(codes_);
-        spectrumPlot_->replot();
-        mapPlot_->replot();
+        plots_->spectrum()->replot();
+        plots_->map()->replot();
     });
     return panel;
-}
-
-QWidget* MainWindow::buildPlots() {
-    auto* area = new QWidget;
-    auto* grid = new QGridLayout(area);
-    grid->setContentsMargins(4, 4, 4, 4);
-    grid->setSpacing(6);
-    spectrumPlot_ = new SpectrumPlot;
-    mapPlot_ = new DetuningMapPlot;
-    heaterPlot_ = new HeaterPlot;
-    convergencePlot_ = new ConvergencePlot;
-
-    auto* mapPanel = new QWidget;
-    auto* mapLayout = new QVBoxLayout(mapPanel);
-    mapLayout->setContentsMargins(0, 0, 0, 0);
-    auto* pairRow = new QHBoxLayout;
-    mapRingX_ = new QComboBox;
-    mapRingX_->setObjectName("mapRingX");
-    mapRingY_ = new QComboBox;
-    mapRingY_->setObjectName("mapRingY");
-    pairRow->addWidget(new QLabel("Map rings"));
-    pairRow->addWidget(mapRingX_);
-    pairRow->addWidget(new QLabel("×"));
-    pairRow->addWidget(mapRingY_);
-    pairRow->addStretch(1);
-    mapLayout->addLayout(pairRow);
-    mapLayout->addWidget(mapPlot_, 1);
-    auto onPair = [this] {
-        worker_->setMapRings(mapRingX_->currentIndex(), mapRingY_->currentIndex());
-        updateDetuningMap(codes_);
-        redrawTrajectory();
-        mapPlot_->replot();
-    };
-    connect(mapRingX_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, onPair);
-    connect(mapRingY_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, onPair);
-
-    grid->addWidget(spectrumPlot_, 0, 0, 1, 3);
-    grid->addWidget(mapPanel, 1, 0);
-    grid->addWidget(heaterPlot_, 1, 1);
-    grid->addWidget(convergencePlot_, 1, 2);
-    grid->setRowStretch(0, 5);
-    grid->setRowStretch(1, 5);
-    grid->setColumnStretch(0, 4);
-    grid->setColumnStretch(1, 3);
-    grid->setColumnStretch(2, 4);
-    for (QwtPlot* plot : std::initializer_list<QwtPlot*>{spectrumPlot_, mapPlot_, heaterPlot_, convergencePlot_})
-        plot->setMinimumSize(260, 220);
-    return area;
 }
 
 void MainWindow::buildMenus() {
@@ -339,37 +298,21 @@ void MainWindow::buildMenus() {
 
 void MainWindow::buildPlotsMenu() {
     QMenu* plots = menuBar()->addMenu("&Plots");
-    QAction* reset = plots->addAction("&Reset all views", this, [this] {
-        for (const auto& figure : figures()) plotNavigator(figure.first)->reset();
-    });
-    reset->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_0));
+    plots_->addResetAction(plots);
     QAction* figuresAction = plots->addAction("Save &figures…", this, [this] {
         const QString dir = QFileDialog::getExistingDirectory(this, "Save figures (PNG, SVG, PDF of every plot) in");
         if (!dir.isEmpty()) saveFigures(dir);
     });
     figuresAction->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_F));
     plots->addSeparator();
-    // Each plot's own context menu (reset, copy, export), reachable from the keyboard here too.
-    for (const auto& figure : figures()) {
-        QMenu* one = plots->addMenu(figure.first->title().text());
-        one->addActions(figure.first->canvas()->actions());
-    }
-}
-
-QVector<std::pair<QwtPlot*, QString>> MainWindow::figures() const {
-    return {{spectrumPlot_, "spectrum"}, {mapPlot_, "detuning-map"}, {heaterPlot_, "heaters"},
-            {convergencePlot_, "convergence"}};
-}
-
-PlotNavigator* MainWindow::plotNavigator(QwtPlot* plot) const {
-    return plot->findChild<PlotNavigator*>(QString(), Qt::FindDirectChildrenOnly);
+    plots_->addPlotMenus(plots);
 }
 
 QStringList MainWindow::saveFigures(const QString& dir) {
     // Named after the session file when there is one: the figures of run-20261213-071026 stay together.
     const QString stem = currentFile_.isEmpty() ? QString("ringalign") : QFileInfo(currentFile_).completeBaseName();
     try {
-        const QStringList written = ui::saveFigures(figures(), dir, stem);
+        const QStringList written = ui::saveFigures(plots_->figures(), dir, stem);
         logLine(QString("Saved %1 figures to %2 (%3-*.png, .svg, .pdf)").arg(written.size()).arg(dir, stem));
         return written;
     } catch (const std::exception& e) {
@@ -386,7 +329,7 @@ void MainWindow::loadSettings() {
     trafficCheck_->setChecked(settings.value("log/showTraffic", true).toBool());
     worker_->setTrafficShown(trafficCheck_->isChecked());
     alignmentPanel_->loadSettings(settings);
-    spectrumPlot_->setReferenceNm(alignmentPanel_->targetNm());
+    plots_->spectrum()->setReferenceNm(alignmentPanel_->targetNm());
     if (!restoreGeometry(settings.value("window/geometry").toByteArray())) resize(1500, 940);
     restoreState(settings.value("window/state").toByteArray());
 }
@@ -513,7 +456,7 @@ bool MainWindow::saveSession(const QString& path) {
 }
 
 bool MainWindow::exportSpectraCsv(const QString& path) {
-    const Spectrum& spectrum = spectrumPlot_->currentSpectrum();
+    const Spectrum& spectrum = plots_->spectrum()->currentSpectrum();
     if (spectrum.empty()) {
         showError("no spectrum to export: measure one first");
         return false;
@@ -523,9 +466,9 @@ bool MainWindow::exportSpectraCsv(const QString& path) {
         const std::vector<std::string> comments = session_ ? sessionCsvComments(*session_) : std::vector<std::string>{};
         writeSpectrumCsv(spectrum, path.toStdString(), comments);
         logLine(QString("Exported %1 points to %2").arg(spectrum.size()).arg(path));
-        if (!spectrumPlot_->initialSpectrum().empty()) {
+        if (!plots_->spectrum()->initialSpectrum().empty()) {
             const QString initialPath = QString::fromStdString(initialSpectrumCsvPath(path.toStdString()));
-            writeSpectrumCsv(spectrumPlot_->initialSpectrum(), initialPath.toStdString(), comments);
+            writeSpectrumCsv(plots_->spectrum()->initialSpectrum(), initialPath.toStdString(), comments);
             logLine(QString("Exported the initial spectrum to %1").arg(initialPath));
         }
         return true;
@@ -623,12 +566,12 @@ void MainWindow::onConnected(const StationInfo& info) {
     codes_.assign(static_cast<size_t>(info.ringCount), 0.0);
     setState(QString("Connected: %1").arg(info.description), "#2e7d32");
     setWindowTitle(QString("RingAlign — %1").arg(info.description));
-    heaterPlot_->setRange(info.ringCount, info.voltageLimitV, info.vMaxV);  // the limit in force, as the station says
+    plots_->heaters()->setRange(info.ringCount, info.voltageLimitV, info.vMaxV);  // the limit in force, as the station says
     if (!info.codes.empty()) codes_ = info.codes;  // a board keeps what it held
     std::vector<double> volts;
     for (double c : codes_) volts.push_back(c * info.vMaxV / info.codeMax);
     shownVoltagesV_ = volts;
-    heaterPlot_->setVoltages(volts);
+    plots_->heaters()->setVoltages(volts);
     heaterPanel_->setStation(info.ringCount, info.codeMax, info.vMaxV, info.voltageLimitV);
     heaterPanel_->showCodes(codes_);
     if (!info.connectNote.isEmpty()) {
@@ -636,24 +579,15 @@ void MainWindow::onConnected(const StationInfo& info) {
         logLine(info.connectNote);
     }
     if (!info.chip && info.vMaxV > 0) stationPanel_->setDacFullScaleV(info.vMaxV);  // this board's DAC full scale
-    convergencePlot_->setReadingUnit(info.readingUnit);
-    convergencePlot_->showPhaseError(info.chip.has_value());
-    const QSignalBlocker bx(mapRingX_), by(mapRingY_);
-    mapRingX_->clear();
-    mapRingY_->clear();
-    for (int i = 0; i < info.ringCount; ++i) {
-        mapRingX_->addItem(QString("ring %1").arg(i + 1));
-        mapRingY_->addItem(QString("ring %1").arg(i + 1));
-    }
-    mapRingX_->setCurrentIndex(0);
-    mapRingY_->setCurrentIndex(std::min(1, info.ringCount - 1));
-    worker_->setMapRings(mapRingX_->currentIndex(), mapRingY_->currentIndex());
+    plots_->convergence()->setReadingUnit(info.readingUnit);
+    plots_->convergence()->showPhaseError(info.chip.has_value());
+    plots_->setRingCount(info.ringCount);
+    worker_->setMapRings(plots_->mapRingX(), plots_->mapRingY());
     resetRunPlots();
-    spectrumPlot_->clearSpectra();
+    plots_->spectrum()->clearSpectra();
     updateDetuningMap(codes_);
     updateControls();
-    for (QwtPlot* plot : std::initializer_list<QwtPlot*>{spectrumPlot_, mapPlot_, heaterPlot_, convergencePlot_})
-        plot->replot();
+    plots_->replotAll();
     emit stationConnected(true);
     // What a simulated chip looks like before anything is tuned (on hardware a
     // sweep takes a while: the user asks for it with "Measure spectrum").
@@ -685,18 +619,18 @@ void MainWindow::onFailed(const QString& what) {
 
 void MainWindow::onSpectrum(const Spectrum& spectrum, const std::vector<double>& voltagesV) {
     busy_ = measuring_ = false;
-    spectrumPlot_->setInitialSpectrum(Spectrum{});
-    spectrumPlot_->setCurrentSpectrum(spectrum);
-    spectrumPlot_->setReferenceNm(alignmentPanel_->targetNm());
-    if (!voltagesV.empty()) heaterPlot_->setVoltages(voltagesV);
+    plots_->spectrum()->setInitialSpectrum(Spectrum{});
+    plots_->spectrum()->setCurrentSpectrum(spectrum);
+    plots_->spectrum()->setReferenceNm(alignmentPanel_->targetNm());
+    if (!voltagesV.empty()) plots_->heaters()->setVoltages(voltagesV);
     const PassbandMetrics m = measurePassband(spectrum, alignmentPanel_->targetNm());
     logLine(QString("Spectrum %1–%2 nm, %3 points: peak drop %4 at %5")
                 .arg(spectrum.wavelengthNm.front(), 0, 'f', 2)
                 .arg(spectrum.wavelengthNm.back(), 0, 'f', 2)
                 .arg(spectrum.size())
                 .arg(formatFigure(m.insertionLossDb, 2, "dB"), formatFigure(m.centerNm, 3, "nm")));
-    spectrumPlot_->replot();
-    heaterPlot_->replot();
+    plots_->spectrum()->replot();
+    plots_->heaters()->replot();
     updateControls();
     emit spectrumShown();
 }
@@ -705,31 +639,27 @@ void MainWindow::onSnapshot(const RunSnapshot& snapshot) {
     if (!running_) return;
     ++snapshotsApplied_;
     applySnapshot(snapshot);
-    for (QwtPlot* plot : std::initializer_list<QwtPlot*>{spectrumPlot_, mapPlot_, heaterPlot_, convergencePlot_})
-        plot->replot();
+    plots_->replotAll();
 }
 
 void MainWindow::applySnapshot(const RunSnapshot& snapshot) {
     // The physics (phases, live spectrum, map) came computed from the worker: here it is only drawn.
-    appendReads(snapshot.newReads, snapshot.newPhasesRad);
+    plots_->appendReads(snapshot.newReads, snapshot.newPhasesRad);
     if (!snapshot.codes.empty()) codes_ = snapshot.codes;
-    if (!snapshot.voltagesV.empty()) heaterPlot_->setVoltages(snapshot.voltagesV);
+    if (!snapshot.voltagesV.empty()) plots_->heaters()->setVoltages(snapshot.voltagesV);
     // The simulator's true spectrum now; hardware cannot sweep the laser mid-run.
-    if (!snapshot.liveSpectrum.empty()) spectrumPlot_->setCurrentSpectrum(snapshot.liveSpectrum);
-    if (snapshot.map && snapshot.mapRingX == mapRingX_->currentIndex() && snapshot.mapRingY == mapRingY_->currentIndex()) {
-        mapPlot_->setMap(*snapshot.map, snapshot.mapAlignedPower);
-        mapPlot_->setNote(QString("True phases at %1 nm; other rings as now").arg(runTargetNm_, 0, 'f', 3));
-    }
-    redrawTrajectory();
+    if (!snapshot.liveSpectrum.empty()) plots_->spectrum()->setCurrentSpectrum(snapshot.liveSpectrum);
+    if (snapshot.map)
+        plots_->showMap(*snapshot.map, snapshot.mapAlignedPower, snapshot.mapRingX, snapshot.mapRingY,
+                        QString("True phases at %1 nm; other rings as now").arg(runTargetNm_, 0, 'f', 3));
     statusPanel_->setProgress(snapshot.stage, snapshot.reads, snapshot.elapsedS);
 }
 
-void MainWindow::repaintPlots() {
-    for (QwtPlot* plot : std::initializer_list<QwtPlot*>{spectrumPlot_, mapPlot_, heaterPlot_, convergencePlot_}) {
-        plot->replot();
-        plot->repaint();  // now, with its axes and legend, not at the next event loop turn
-    }
-}
+void MainWindow::repaintPlots() { plots_->repaintAll(); }
+SpectrumPlot* MainWindow::spectrumPlot() const { return plots_->spectrum(); }
+DetuningMapPlot* MainWindow::mapPlot() const { return plots_->map(); }
+HeaterPlot* MainWindow::heaterPlot() const { return plots_->heaters(); }
+ConvergencePlot* MainWindow::convergencePlot() const { return plots_->convergence(); }
 
 void MainWindow::onRunFinished(const RunOutcome& outcome) {
     running_ = false;
@@ -738,7 +668,7 @@ void MainWindow::onRunFinished(const RunOutcome& outcome) {
     currentFile_.clear();
     showSession(outcome.session);
     if (!outcome.voltagesV.empty()) {
-        heaterPlot_->setVoltages(outcome.voltagesV);
+        plots_->heaters()->setVoltages(outcome.voltagesV);
         heaterPanel_->showVoltages(outcome.voltagesV);
     }
     lastAbortLatencyMs_ = outcome.abortLatencyMs;
@@ -753,8 +683,7 @@ void MainWindow::onRunFinished(const RunOutcome& outcome) {
     if (!outcome.error.isEmpty() && !station_.connected) setState("Fault: " + outcome.error, "#b00020");
     logLine(QString("Run journaled to %1").arg(lastJournal_));
     updateControls();
-    for (QwtPlot* plot : std::initializer_list<QwtPlot*>{spectrumPlot_, mapPlot_, heaterPlot_, convergencePlot_})
-        plot->replot();
+    plots_->replotAll();
     emit alignmentFinished(outcome.ok);
 }
 
@@ -763,59 +692,32 @@ void MainWindow::onRunFinished(const RunOutcome& outcome) {
 double MainWindow::fsrNm() const { return chip_ ? chip_->spec().design.fsrEstimateNm() : 2.47; }
 
 void MainWindow::resetRunPlots() {
-    convergencePlot_->clear();
-    phaseHistory_.clear();
-    mapPlot_->setTrajectory({});
+    plots_->clearReads();
     // The spectrum before the run stays, dimmed, for comparison.
-    if (!spectrumPlot_->currentSpectrum().empty()) spectrumPlot_->setInitialSpectrum(spectrumPlot_->currentSpectrum());
-    spectrumPlot_->setReferenceNm(running_ ? runTargetNm_ : alignmentPanel_->targetNm());
+    if (!plots_->spectrum()->currentSpectrum().empty()) plots_->spectrum()->setInitialSpectrum(plots_->spectrum()->currentSpectrum());
+    plots_->spectrum()->setReferenceNm(running_ ? runTargetNm_ : alignmentPanel_->targetNm());
     statusPanel_->clearProgress();
 }
 
-void MainWindow::appendReads(const std::vector<ReadRecord>& reads, const std::vector<std::vector<double>>& phasesRad) {
-    std::vector<double> drop, phaseError;
-    drop.reserve(reads.size());
-    for (const ReadRecord& r : reads) drop.push_back(r.reading.drop);
-    for (const std::vector<double>& phases : phasesRad) {
-        phaseError.push_back(wrappedPhaseNorm(phases));
-        phaseHistory_.push_back(phases);
-    }
-    convergencePlot_->append(drop, phaseError);
-}
-
 void MainWindow::updateDetuningMap(const std::vector<double>& codes) {
-    const int x = mapRingX_->currentIndex(), y = mapRingY_->currentIndex();
-    if (x < 0 || y < 0 || x == y) {
-        mapPlot_->setNote("Choose two different rings");
-        return;
-    }
+    const int x = plots_->mapRingX(), y = plots_->mapRingY();
+    if (!plots_->mapRingsDiffer()) return;  // the deck says so
     const double target = running_ ? runTargetNm_ : alignmentPanel_->targetNm();
     if (chip_) {
         // The true drop map at the target with the other rings where they are now.
         const std::vector<double> phases = chip_->ringPhasesRad(target, codes.empty() ? codes_ : codes);
-        mapPlot_->setMap(computeDetuningMap(chip_->response(), phases, x, y, kMapPoints),
+        plots_->map()->setMap(computeDetuningMap(chip_->response(), phases, x, y, kMapPoints),
                          chip_->response().alignedDropPower());
-        mapPlot_->setNote(QString("True phases at %1 nm; other rings as now").arg(target, 0, 'f', 3));
+        plots_->map()->setNote(QString("True phases at %1 nm; other rings as now").arg(target, 0, 'f', 3));
     } else if (station_.connected) {
         // Hardware cannot see ring phases: show the design's map with the others aligned.
         static const FilterResponse model(loadDesign("paper5"));
         if (model.ringCount() > std::max(x, y)) {
             std::vector<double> phases(static_cast<size_t>(model.ringCount()), 0.0);
-            mapPlot_->setMap(computeDetuningMap(model, phases, x, y, kMapPoints), model.alignedDropPower());
+            plots_->map()->setMap(computeDetuningMap(model, phases, x, y, kMapPoints), model.alignedDropPower());
         }
-        mapPlot_->setNote("Hardware: design model; phases not observable");
+        plots_->map()->setNote("Hardware: design model; phases not observable");
     }
-}
-
-void MainWindow::redrawTrajectory() {
-    const int x = mapRingX_->currentIndex(), y = mapRingY_->currentIndex();
-    QVector<QPointF> points;
-    if (x >= 0 && y >= 0) {
-        points.reserve(static_cast<int>(phaseHistory_.size()));
-        for (const auto& phases : phaseHistory_)
-            if (static_cast<int>(phases.size()) > std::max(x, y)) points.push_back({phases[x], phases[y]});
-    }
-    mapPlot_->setTrajectory(points);
 }
 
 void MainWindow::showSession(const Session& session) {
@@ -828,9 +730,9 @@ void MainWindow::showSession(const Session& session) {
     }
     // The plots as they were at the session's end.
     if (std::isfinite(session.targetNm)) runTargetNm_ = session.targetNm;
-    spectrumPlot_->setInitialSpectrum(session.spectrumBefore);
-    spectrumPlot_->setCurrentSpectrum(session.spectrumAfter.empty() ? session.spectrumBefore : session.spectrumAfter);
-    if (std::isfinite(session.targetNm)) spectrumPlot_->setReferenceNm(session.targetNm);
+    plots_->spectrum()->setInitialSpectrum(session.spectrumBefore);
+    plots_->spectrum()->setCurrentSpectrum(session.spectrumAfter.empty() ? session.spectrumBefore : session.spectrumAfter);
+    if (std::isfinite(session.targetNm)) plots_->spectrum()->setReferenceNm(session.targetNm);
     if (session.chip.is_object()) {
         try {
             chip_ = std::make_unique<SimulatedChip>(chipFromJson(session.chip.dump(), "session chip"));
@@ -844,20 +746,9 @@ void MainWindow::showSession(const Session& session) {
     const int rings = chip_ ? chip_->spec().ringCount()
                             : (session.reads.empty() ? station_.ringCount
                                                      : static_cast<int>(session.reads.back().codes.size()));
-    if (rings >= 2 && mapRingX_->count() != rings) {
-        const QSignalBlocker bx(mapRingX_), by(mapRingY_);
-        mapRingX_->clear();
-        mapRingY_->clear();
-        for (int i = 0; i < rings; ++i) {
-            mapRingX_->addItem(QString("ring %1").arg(i + 1));
-            mapRingY_->addItem(QString("ring %1").arg(i + 1));
-        }
-        mapRingX_->setCurrentIndex(0);
-        mapRingY_->setCurrentIndex(1);
-    }
-    convergencePlot_->clear();
-    convergencePlot_->showPhaseError(chip_ != nullptr);
-    phaseHistory_.clear();
+    if (rings >= 2) plots_->setRingCount(rings, true);
+    plots_->clearReads();
+    plots_->convergence()->showPhaseError(chip_ != nullptr);
     std::vector<ReadRecord> reads;
     reads.reserve(session.reads.size());
     std::vector<std::vector<double>> phases;  // a file's session: its chip's phases, once
@@ -867,23 +758,21 @@ void MainWindow::showSession(const Session& session) {
         phases.push_back(chip_->ringPhasesRad(runTargetNm_, r.codes));
         for (double& p : phases.back()) p = wrapPhase(p);
     }
-    appendReads(reads, phases);
+    plots_->appendReads(reads, phases);
     if (!session.reads.empty()) codes_ = session.reads.back().codes;
     if (!result.codes.empty()) codes_ = result.codes;
     if (chip_) {
-        heaterPlot_->setRange(rings, chip_->spec().voltageLimitV, chip_->spec().vMax);
+        plots_->heaters()->setRange(rings, chip_->spec().voltageLimitV, chip_->spec().vMax);
         std::vector<double> volts;
         for (double c : codes_) volts.push_back(chip_->voltageForCode(c));
-        heaterPlot_->setVoltages(volts);
+        plots_->heaters()->setVoltages(volts);
     } else if (!result.voltagesV.empty()) {
-        heaterPlot_->setVoltages(result.voltagesV);
+        plots_->heaters()->setVoltages(result.voltagesV);
     }
     if (chip_ || station_.connected) updateDetuningMap(codes_);
-    redrawTrajectory();
 
     statusPanel_->showSession(session, result);
-    for (QwtPlot* plot : std::initializer_list<QwtPlot*>{spectrumPlot_, mapPlot_, heaterPlot_, convergencePlot_})
-        plot->replot();
+    plots_->replotAll();
 }
 
 }  // namespace ringalign::ui

@@ -37,6 +37,7 @@ class HoldCharts;
 class HeaterPanel;
 class AlignmentPanel;
 class SamplePanel;
+class PlotDeck;
 class PlotNavigator;
 class StationPanel;
 class StatusPanel;
@@ -95,10 +96,11 @@ public:
     void applySnapshot(const RunSnapshot& snapshot);
     void repaintPlots();
 
-    SpectrumPlot* spectrumPlot() const { return spectrumPlot_; }
-    DetuningMapPlot* mapPlot() const { return mapPlot_; }
-    HeaterPlot* heaterPlot() const { return heaterPlot_; }
-    ConvergencePlot* convergencePlot() const { return convergencePlot_; }
+    PlotDeck* plots() const { return plots_; }
+    SpectrumPlot* spectrumPlot() const;
+    DetuningMapPlot* mapPlot() const;
+    HeaterPlot* heaterPlot() const;
+    ConvergencePlot* convergencePlot() const;
 
 signals:
     // Emitted once a run has ended (aligned, failed or aborted) and the window shows its end.
@@ -125,14 +127,10 @@ protected:
 
 private:
     QWidget* buildControls();
-    QWidget* buildPlots();
     void buildMenus();
     void buildPlotsMenu();
     void buildRunMenus();          // window_actions.cpp: Station and Alignment menus with shortcuts
     QString openDefaultLogFile();  // window_actions.cpp: "" or why not
-    // The four plots and their figure names (spectrum, detuning-map, heaters, convergence).
-    QVector<std::pair<QwtPlot*, QString>> figures() const;
-    PlotNavigator* plotNavigator(QwtPlot* plot) const;
     void loadSettings();
     void saveSettings() const;
     void updateControls();
@@ -153,10 +151,7 @@ private:
 
     // Plots from the current codes and read history.
     void resetRunPlots();
-    // The reads' drops, and (simulators) their wrapped ring phases, to the convergence plot and the trajectory.
-    void appendReads(const std::vector<ReadRecord>& reads, const std::vector<std::vector<double>>& phasesRad);
     void updateDetuningMap(const std::vector<double>& codes);
-    void redrawTrajectory();
     void showSession(const Session& session);
     double fsrNm() const;
 
@@ -165,13 +160,7 @@ private:
     StatusPanel* statusPanel_ = nullptr;    // stage, reads, result, figures, last error
     QPlainTextEdit* logPane_ = nullptr;
     QCheckBox* trafficCheck_ = nullptr;
-    // Plots
-    SpectrumPlot* spectrumPlot_ = nullptr;
-    DetuningMapPlot* mapPlot_ = nullptr;
-    HeaterPlot* heaterPlot_ = nullptr;
-    ConvergencePlot* convergencePlot_ = nullptr;
-    QComboBox* mapRingX_ = nullptr;
-    QComboBox* mapRingY_ = nullptr;
+    PlotDeck* plots_ = nullptr;  // the four plots, the map's ring choice, the trajectory
     QMenu* recentMenu_ = nullptr;
 
     QThread workerThread_;
@@ -187,7 +176,6 @@ private:
     bool measuring_ = false;           // Measure spectrum in flight: Abort stops it
     double runTargetNm_ = 0;
     std::vector<double> codes_;
-    std::vector<std::vector<double>> phaseHistory_;  // wrapped ring phases per read (simulators)
     SamplePanel* samplePanel_ = nullptr;  // sample id, operator, notes for the next run
     std::optional<Session> session_;   // the last run or opened session
     bool sessionSaved_ = true;

@@ -8,6 +8,7 @@
 #include "heater_panel.hpp"
 #include "main_window.hpp"
 #include "status_panel.hpp"
+#include "plot_deck.hpp"
 #include "plots.hpp"
 
 namespace ringalign::ui {
@@ -42,8 +43,8 @@ void MainWindow::setHeaterCodes(const std::vector<double>& codes) {
 void MainWindow::showHeaterSetting(const HeaterSetting& s, const QString& what) {
     shownVoltagesV_ = s.voltagesV;
     codes_ = s.codes;
-    heaterPlot_->setVoltages(s.voltagesV);
-    heaterPlot_->replot();
+    plots_->heaters()->setVoltages(s.voltagesV);
+    plots_->heaters()->replot();
     heaterPanel_->showCodes(s.codes);
     if (chip_) updateDetuningMap(codes_);
     QStringList text;

@@ -16,6 +16,7 @@
 #include "hold_run.hpp"
 #include "main_window.hpp"
 #include "status_panel.hpp"
+#include "plot_deck.hpp"
 #include "plots.hpp"
 
 namespace ringalign::ui {
@@ -92,7 +93,7 @@ void MainWindow::onHoldProgress(const HoldTrace& trace) {
     holdCharts_->append(trace);
     if (!trace.samples.empty()) {
         shownVoltagesV_ = trace.samples.back().voltagesV;
-        heaterPlot_->setVoltages(shownVoltagesV_);
+        plots_->heaters()->setVoltages(shownVoltagesV_);
     }
     if (!trace.state.isEmpty()) {
         statusPanel_->setStage(trace.state);

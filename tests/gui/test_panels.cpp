@@ -1,12 +1,15 @@
 // The window's panels on their own: the Status box shows a session's end as
 // the window would (aligned, not aligned, cut off, its figures and error);
 // the Alignment box asks for a run, an abort, a sweep or a hold only when its
-// state allows, says a typed target, and keeps target and method;
+// state allows, says a typed target, and keeps target and method; the plot
+// deck draws reads and the trajectory of the chosen ring pair, draws a map
+// only for the pair it shows, and resets every view from its menu;
 // the Station box asks for what its controls say (a die, a random chip, the
 // hardware with a watchdog the board accepts) and keeps it between launches.
 #include <QtTest>
 #include <QLabel>
 #include <QLineEdit>
+#include <QMenu>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSpinBox>
@@ -14,6 +17,8 @@
 
 #include "alignment_panel.hpp"
 #include "gui_test_support.hpp"
+#include "plot_deck.hpp"
+#include "plots.hpp"
 #include "station_panel.hpp"
 #include "status_panel.hpp"
 
@@ -173,6 +178,65 @@ private slots:
         again.loadSettings(settings);
         QCOMPARE(again.targetNm(), 1551.25);
         QCOMPARE(again.method(), QString("paper"));
+    }
+
+    void plotDeckDrawsTheChosenRingPair() {
+        PlotDeck deck;
+        deck.resize(1200, 800);
+        deck.show();
+        QSignalSpy changed(&deck, &PlotDeck::mapRingsChanged);
+        deck.setRingCount(4);
+        QCOMPARE(deck.findChild<QComboBox*>("mapRingX")->count(), 4);
+        QCOMPARE(std::make_pair(deck.mapRingX(), deck.mapRingY()), std::make_pair(0, 1));
+        QCOMPARE(changed.count(), 0);  // the station chose, not the user
+
+        // three reads, two with phases (the third from hardware: none)
+        std::vector<ReadRecord> reads = {{"coarse", {1, 2, 3, 4}, {0.5, 1}}, {"coarse", {2, 2, 3, 4}, {0.7, 1}},
+                                         {"polish", {3, 2, 3, 4}, {0.9, 1}}};
+        deck.appendReads(reads, {{0.1, 0.2, 0.3, 0.4}, {0.0, 0.1, 0.2, 2.5}});
+        QCOMPARE(deck.convergence()->pointCount(), 3);
+        QCOMPARE(deck.map()->trajectoryPointCount(), 2);
+
+        DetuningMap map;
+        map.ringX = 0;
+        map.ringY = 3;
+        map.dropPower = Eigen::MatrixXd::Constant(5, 5, 0.25);
+        auto* ringY = deck.findChild<QComboBox*>("mapRingY");
+        ringY->setCurrentIndex(3);  // the user picks ring 4
+        QCOMPARE(changed.count(), 1);
+        QCOMPARE(changed.last().at(1).toInt(), 3);
+        QCOMPARE(deck.map()->trajectoryPointCount(), 2);
+        QVERIFY(!deck.showMap(map, 1.0, 0, 1, "old pair"));  // asked for before the user changed the pair
+        QVERIFY(deck.map()->note() != "old pair");
+        QVERIFY(deck.showMap(map, 1.0, 0, 3, "rings 1 x 4"));
+        QCOMPARE(deck.map()->note(), QString("rings 1 x 4"));
+
+        ringY->setCurrentIndex(0);  // the same ring twice: no map to draw
+        QVERIFY(!deck.mapRingsDiffer());
+        QCOMPARE(deck.map()->note(), QString("Choose two different rings"));
+
+        deck.setRingCount(4, true);  // the same count kept: the user's choice stays
+        QCOMPARE(deck.mapRingY(), 0);
+        deck.setRingCount(3, true);
+        QCOMPARE(std::make_pair(deck.mapRingX(), deck.mapRingY()), std::make_pair(0, 1));
+        deck.clearReads();
+        QCOMPARE(deck.convergence()->pointCount(), 0);
+        QCOMPARE(deck.map()->trajectoryPointCount(), 0);
+
+        QStringList names;
+        for (const auto& figure : deck.figures()) names << figure.second;
+        QCOMPARE(names, (QStringList{"spectrum", "detuning-map", "heaters", "convergence"}));
+        PlotNavigator* spectrum = plotNavigator(deck.spectrum());
+        PlotNavigator* heaters = plotNavigator(deck.heaters());
+        spectrum->zoomTo(QRectF(1550.0, -10, 0.5, 8));
+        heaters->zoomTo(QRectF(0.5, 0, 1, 1));
+        QVERIFY(spectrum->isZoomed() && heaters->isZoomed());
+        QMenu menu;
+        deck.addResetAction(&menu);
+        deck.addPlotMenus(&menu);
+        QCOMPARE(menu.actions().size(), 5);  // reset all, then one submenu per plot
+        menu.actions().first()->trigger();
+        QVERIFY(!spectrum->isZoomed() && !heaters->isZoomed());
     }
 };
 
