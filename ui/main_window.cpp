@@ -51,7 +51,7 @@
 #include "sample_panel.hpp"
 #include "station_panel.hpp"
 #include "status_panel.hpp"
-#include "session_hdf5.hpp"
+#include "session_controller.hpp"
 #include "station_worker.hpp"
 #include "transport.hpp"
 
@@ -59,12 +59,6 @@
 static void initRingAlignResources() { Q_INIT_RESOURCE(ringalign); }
 
 namespace ringalign::ui {
-namespace {
-
-constexpr int kMaxRecentFiles = 8;
-
-}  // namespace
-
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     qRegisterMetaType<StationInfo>();
     qRegisterMetaType<RunSnapshot>();
@@ -108,6 +102,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
     plots_ = new PlotDeck;
     setCentralWidget(plots_);
+    sessions_ = new SessionController(this, plots_->spectrum());
+    connect(sessions_, &SessionController::shown, this, &MainWindow::showSession);
+    connect(sessions_, &SessionController::applyCodesRequested, this, &MainWindow::applyCodesFromSession);
+    connect(sessions_, &SessionController::problem, this, &MainWindow::showError);
+    connect(sessions_, &SessionController::log, this, &MainWindow::logLine);
     connect(plots_, &PlotDeck::mapRingsChanged, this, [this](int x, int y) {
         worker_->setMapRings(x, y);
         updateDetuningMap(codes_);
@@ -161,9 +160,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     else
         logLine(QString("no log file: %1").arg(logProblem));
     // A journal left behind is a run that was cut off (crash, power loss): say where it is.
-    const QDir runs(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) + "/runs");
-    for (const QFileInfo& journal : runs.entryInfoList({"*.journal"}, QDir::Files, QDir::Time))
-        logLine(QString("Unfinished run found: %1 (File > Open session recovers it)").arg(journal.absoluteFilePath()));
+    for (const QString& journal : SessionController::unfinishedRuns())
+        logLine(QString("Unfinished run found: %1 (File > Open session recovers it)").arg(journal));
 }
 
 MainWindow::~MainWindow() {
@@ -190,7 +188,7 @@ QWidget* MainWindow::buildControls() {
     layout->addWidget(alignmentPanel_);
 
     samplePanel_ = new SamplePanel;
-    connect(samplePanel_, &SamplePanel::relabelSession, this, &MainWindow::relabelSession);
+    connect(samplePanel_, &SamplePanel::relabelSession, sessions_, &SessionController::relabel);
     layout->addWidget(samplePanel_);
 
     statusPanel_ = new StatusPanel;
@@ -247,42 +245,7 @@ QWidget* MainWindow::buildControls() {
 
 void MainWindow::buildMenus() {
     QMenu* file = menuBar()->addMenu("&File");
-    QAction* open = file->addAction("&Open session…", this, [this] {
-        const QString path = QFileDialog::getOpenFileName(this, "Open session", QString(),
-                                                          "RingAlign sessions (*.json *.journal);;All files (*)");
-        if (!path.isEmpty()) openSession(path);
-    });
-    open->setShortcut(QKeySequence::Open);
-    QAction* save = file->addAction("&Save session as…", this, [this] {
-        if (!session_) {
-            showError("nothing to save: run an alignment or open a session first");
-            return;
-        }
-        QString path = QFileDialog::getSaveFileName(this, "Save session", currentFile_, "RingAlign sessions (*.json)");
-        if (path.isEmpty()) return;
-        if (QFileInfo(path).suffix().isEmpty()) path += ".json";
-        saveSession(path);
-    });
-    save->setShortcut(QKeySequence::Save);
-    file->addAction("&Export spectra as CSV…", this, [this] {
-        QString path = QFileDialog::getSaveFileName(this, "Export spectra", QString(), "CSV (*.csv)");
-        if (path.isEmpty()) return;
-        if (QFileInfo(path).suffix().isEmpty()) path += ".csv";
-        exportSpectraCsv(path);
-    });
-    file->addAction("&Apply codes from session…", this, [this] {
-        const QString path = QFileDialog::getOpenFileName(this, "Apply codes from session", QString(),
-                                                          "RingAlign sessions (*.json *.journal);;All files (*)");
-        if (!path.isEmpty()) applyCodesFromSession(path);
-    });
-    file->addAction("Export session as &HDF5…", this, [this] {
-        QString path = QFileDialog::getSaveFileName(this, "Export session as HDF5", QString(), "HDF5 (*.h5 *.hdf5)");
-        if (path.isEmpty()) return;
-        if (QFileInfo(path).suffix().isEmpty()) path += ".h5";
-        exportSessionHdf5(path);
-    });
-    recentMenu_ = file->addMenu("Open &recent");
-    rebuildRecentMenu();
+    sessions_->addFileActions(file);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
@@ -310,7 +273,8 @@ void MainWindow::buildPlotsMenu() {
 
 QStringList MainWindow::saveFigures(const QString& dir) {
     // Named after the session file when there is one: the figures of run-20261213-071026 stay together.
-    const QString stem = currentFile_.isEmpty() ? QString("ringalign") : QFileInfo(currentFile_).completeBaseName();
+    const QString file = sessions_->currentFile();
+    const QString stem = file.isEmpty() ? QString("ringalign") : QFileInfo(file).completeBaseName();
     try {
         const QStringList written = ui::saveFigures(plots_->figures(), dir, stem);
         logLine(QString("Saved %1 figures to %2 (%3-*.png, .svg, .pdf)").arg(written.size()).arg(dir, stem));
@@ -393,7 +357,7 @@ void MainWindow::startAlignment() {
     resetRunPlots();
     updateControls();
     setState(QString("Aligning: %1").arg(station_.description), "#b8860b");
-    lastJournal_ = journalPathForNewRun();
+    lastJournal_ = SessionController::journalPathForNewRun();
     logLine(QString("Align to %1 nm with the %2 method (journal %3)").arg(runTargetNm_, 0, 'f', 3).arg(method, lastJournal_));
     const double target = runTargetNm_;
     const QString journal = lastJournal_;
@@ -410,115 +374,12 @@ void MainWindow::abortAlignment() {
     statusPanel_->setStage("aborting…");
 }
 
-QString MainWindow::journalPathForNewRun() const {
-    // Every run is journaled where the user need not choose: a crash or a
-    // forgotten save loses nothing (File > Open reads the journal).
-    const QString dir = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) + "/runs";
-    QDir().mkpath(dir);
-    return dir + "/run-" + QDateTime::currentDateTimeUtc().toString("yyyyMMdd-HHmmss-zzz") + ".json";
-}
-
-bool MainWindow::openSession(const QString& path) {
-    try {
-        Session session = loadSession(path.toStdString());
-        session_ = session;
-        sessionSaved_ = true;
-        currentFile_ = path;
-        showSession(session);
-        addRecentFile(path);
-        logLine(QString("Opened %1 (%2 reads, %3)")
-                    .arg(path)
-                    .arg(session.reads.size())
-                    .arg(session.complete ? "complete" : "recovered from a journal"));
-        return true;
-    } catch (const std::exception& e) {
-        showError(QString("cannot open session: %1").arg(e.what()));
-        return false;
-    }
-}
-
-bool MainWindow::saveSession(const QString& path) {
-    if (!session_) {
-        showError("nothing to save: run an alignment or open a session first");
-        return false;
-    }
-    try {
-        ringalign::saveSession(*session_, path.toStdString());
-        sessionSaved_ = true;
-        currentFile_ = path;
-        addRecentFile(path);
-        logLine(QString("Saved session to %1").arg(path));
-        return true;
-    } catch (const std::exception& e) {
-        showError(QString("cannot save session: %1").arg(e.what()));
-        return false;
-    }
-}
-
-bool MainWindow::exportSpectraCsv(const QString& path) {
-    const Spectrum& spectrum = plots_->spectrum()->currentSpectrum();
-    if (spectrum.empty()) {
-        showError("no spectrum to export: measure one first");
-        return false;
-    }
-    try {
-        // what was measured goes along as "#" lines, when the spectra are a session's
-        const std::vector<std::string> comments = session_ ? sessionCsvComments(*session_) : std::vector<std::string>{};
-        writeSpectrumCsv(spectrum, path.toStdString(), comments);
-        logLine(QString("Exported %1 points to %2").arg(spectrum.size()).arg(path));
-        if (!plots_->spectrum()->initialSpectrum().empty()) {
-            const QString initialPath = QString::fromStdString(initialSpectrumCsvPath(path.toStdString()));
-            writeSpectrumCsv(plots_->spectrum()->initialSpectrum(), initialPath.toStdString(), comments);
-            logLine(QString("Exported the initial spectrum to %1").arg(initialPath));
-        }
-        return true;
-    } catch (const std::exception& e) {
-        showError(QString("cannot export spectra: %1").arg(e.what()));
-        return false;
-    }
-}
-
-bool MainWindow::exportSessionHdf5(const QString& path) {
-    if (!session_) {
-        showError("nothing to export: run an alignment or open a session first");
-        return false;
-    }
-    try {
-        writeSessionHdf5(*session_, path.toStdString());
-        logLine(QString("Exported the session (%1 reads) to %2").arg(session_->reads.size()).arg(path));
-        return true;
-    } catch (const std::exception& e) {
-        showError(QString("cannot export HDF5: %1").arg(e.what()));
-        return false;
-    }
-}
-
-void MainWindow::relabelSession(const SessionLabels& labels) {
-    if (!session_) return;
-    session_->labels = labels;
-    sessionSaved_ = false;
-    logLine(QString("Session labelled: sample \"%1\", operator \"%2\" (File > Save session as keeps it)")
-                .arg(QString::fromStdString(labels.sampleId), QString::fromStdString(labels.operatorName)));
-}
-
-void MainWindow::addRecentFile(const QString& path) {
-    QSettings settings;
-    QStringList files = settings.value("recentFiles").toStringList();
-    const QString absolute = QFileInfo(path).absoluteFilePath();
-    files.removeAll(absolute);
-    files.prepend(absolute);
-    while (files.size() > kMaxRecentFiles) files.removeLast();
-    settings.setValue("recentFiles", files);
-    rebuildRecentMenu();
-}
-
-void MainWindow::rebuildRecentMenu() {
-    recentMenu_->clear();
-    const QStringList files = QSettings().value("recentFiles").toStringList();
-    for (const QString& file : files)
-        recentMenu_->addAction(QFileInfo(file).fileName(), this, [this, file] { openSession(file); })->setToolTip(file);
-    recentMenu_->setEnabled(!files.isEmpty());
-}
+bool MainWindow::openSession(const QString& path) { return sessions_->open(path); }
+bool MainWindow::saveSession(const QString& path) { return sessions_->save(path); }
+bool MainWindow::exportSpectraCsv(const QString& path) { return sessions_->exportSpectraCsv(path); }
+bool MainWindow::exportSessionHdf5(const QString& path) { return sessions_->exportHdf5(path); }
+void MainWindow::relabelSession(const SessionLabels& labels) { sessions_->relabel(labels); }
+const std::optional<Session>& MainWindow::lastSession() const { return sessions_->session(); }
 
 // ---------------------------------------------------------------- status
 
@@ -663,9 +524,7 @@ ConvergencePlot* MainWindow::convergencePlot() const { return plots_->convergenc
 
 void MainWindow::onRunFinished(const RunOutcome& outcome) {
     running_ = false;
-    session_ = outcome.session;
-    sessionSaved_ = false;
-    currentFile_.clear();
+    sessions_->setRunSession(outcome.session);
     showSession(outcome.session);
     if (!outcome.voltagesV.empty()) {
         plots_->heaters()->setVoltages(outcome.voltagesV);

@@ -37,6 +37,7 @@ class HoldCharts;
 class HeaterPanel;
 class AlignmentPanel;
 class SamplePanel;
+class SessionController;
 class PlotDeck;
 class PlotNavigator;
 class StationPanel;
@@ -82,7 +83,7 @@ public:
     bool isConnected() const { return station_.connected; }
     bool isRunning() const { return running_; }
     const StationInfo& station() const { return station_; }
-    const std::optional<Session>& lastSession() const { return session_; }
+    const std::optional<Session>& lastSession() const;
     QString statusError() const;
     int snapshotsApplied() const { return snapshotsApplied_; }
     // Device traffic received from the worker: batches and the lines in them.
@@ -137,9 +138,6 @@ private:
     void setState(const QString& text, const QString& color);
     void logLine(const QString& line);
     void showError(const QString& what);
-    void addRecentFile(const QString& path);
-    void rebuildRecentMenu();
-    QString journalPathForNewRun() const;
 
     void onConnected(const StationInfo& info);
     void onDisconnected(const QString& reason);
@@ -161,7 +159,6 @@ private:
     QPlainTextEdit* logPane_ = nullptr;
     QCheckBox* trafficCheck_ = nullptr;
     PlotDeck* plots_ = nullptr;  // the four plots, the map's ring choice, the trajectory
-    QMenu* recentMenu_ = nullptr;
 
     QThread workerThread_;
     StationWorker* worker_ = nullptr;  // lives in workerThread_
@@ -177,10 +174,8 @@ private:
     double runTargetNm_ = 0;
     std::vector<double> codes_;
     SamplePanel* samplePanel_ = nullptr;  // sample id, operator, notes for the next run
-    std::optional<Session> session_;   // the last run or opened session
-    bool sessionSaved_ = true;
+    SessionController* sessions_ = nullptr;  // the session shown, File's open/save/export/recent
     QString lastJournal_;
-    QString currentFile_;
 };
 
 }  // namespace ringalign::ui

@@ -15,6 +15,7 @@
 #include "heater_panel.hpp"
 #include "hold_run.hpp"
 #include "main_window.hpp"
+#include "session_controller.hpp"
 #include "status_panel.hpp"
 #include "plot_deck.hpp"
 #include "plots.hpp"
@@ -49,7 +50,7 @@ void MainWindow::startHold() {
     if (auto* dock = findChild<QDockWidget*>("holdDock")) dock->show();
     updateControls();
     setState(QString("Aligning, then holding: %1").arg(station_.description), "#b8860b");
-    lastJournal_ = journalPathForNewRun();
+    lastJournal_ = SessionController::journalPathForNewRun();
     const double target = runTargetNm_, seconds = alignmentPanel_->holdSeconds();
     logLine(QString("Hold at %1 nm for %2 (drift %3, journal %4)")
                 .arg(target, 0, 'f', 3)

@@ -3,13 +3,19 @@
 // the Alignment box asks for a run, an abort, a sweep or a hold only when its
 // state allows, says a typed target, and keeps target and method; the plot
 // deck draws reads and the trajectory of the chosen ring pair, draws a map
-// only for the pair it shows, and resets every view from its menu;
+// only for the pair it shows, and resets every view from its menu; the
+// session controller opens, relabels, saves and exports the shown session,
+// keeps the recent files and refuses what it cannot do with a reason;
 // the Station box asks for what its controls say (a die, a random chip, the
 // hardware with a watchdog the board accepts) and keeps it between launches.
 #include <QtTest>
 #include <QLabel>
 #include <QLineEdit>
 #include <QMenu>
+#include <QDir>
+#include <QFile>
+#include <QStandardPaths>
+#include <QTemporaryDir>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSpinBox>
@@ -18,6 +24,7 @@
 #include "alignment_panel.hpp"
 #include "gui_test_support.hpp"
 #include "plot_deck.hpp"
+#include "session_controller.hpp"
 #include "plots.hpp"
 #include "station_panel.hpp"
 #include "status_panel.hpp"
@@ -237,6 +244,90 @@ private slots:
         QCOMPARE(menu.actions().size(), 5);  // reset all, then one submenu per plot
         menu.actions().first()->trigger();
         QVERIFY(!spectrum->isZoomed() && !heaters->isZoomed());
+    }
+
+    void sessionControllerOpensSavesAndExports() {
+        QSettings().remove("recentFiles");
+        QTemporaryDir dir;
+        SpectrumPlot spectra;
+        QWidget parent;
+        SessionController sessions(&parent, &spectra);
+        QMenu file;
+        sessions.addFileActions(&file);
+        QSignalSpy shown(&sessions, &SessionController::shown);
+        QSignalSpy problem(&sessions, &SessionController::problem);
+
+        // nothing shown yet: saving and exporting say why not and write nothing
+        QVERIFY(!sessions.save(dir.filePath("none.json")));
+        QVERIFY(!sessions.exportHdf5(dir.filePath("none.h5")));
+        QVERIFY(!sessions.exportSpectraCsv(dir.filePath("none.csv")));
+        QCOMPARE(problem.count(), 3);
+        QVERIFY(problem.at(1).at(0).toString().startsWith("nothing to export"));
+        QVERIFY(!QFile::exists(dir.filePath("none.json")) && !QFile::exists(dir.filePath("none.h5")));
+
+        const QString path = dir.filePath("die-c.json");
+        saveSession(finishedSession(true), path.toStdString());
+        QVERIFY(sessions.open(path));
+        QCOMPARE(shown.count(), 1);
+        QCOMPARE(sessions.session()->reads.size(), size_t(2));
+        QVERIFY(sessions.isSaved());
+        QCOMPARE(sessions.currentFile(), path);
+        QCOMPARE(sessions.recentFiles(), QStringList{QFileInfo(path).absoluteFilePath()});
+        QMenu* recent = file.findChild<QMenu*>("recentMenu");
+        QVERIFY(recent && recent->isEnabled());
+        QCOMPARE(recent->actions().size(), 1);
+        QCOMPARE(recent->actions().at(0)->text(), QString("die-c.json"));
+        recent->actions().at(0)->trigger();  // Open recent opens it again
+        QCOMPARE(shown.count(), 2);
+
+        QFile broken(dir.filePath("broken.json"));
+        QVERIFY(broken.open(QIODevice::WriteOnly));
+        broken.write("{\"format\": \"ringalign-session\", ");
+        broken.close();
+        QVERIFY(!sessions.open(broken.fileName()));  // said, and the shown session stays
+        QVERIFY(problem.last().at(0).toString().startsWith("cannot open session: "));
+        QCOMPARE(shown.count(), 2);
+        QCOMPARE(sessions.currentFile(), path);
+        QCOMPARE(sessions.recentFiles().size(), 1);
+
+        sessions.relabel({"wafer 7, die C", "ana", "after the anneal"});
+        QVERIFY(!sessions.isSaved());
+        const QString relabelled = dir.filePath("die-c-labelled.json");
+        QVERIFY(sessions.save(relabelled));
+        QVERIFY(sessions.isSaved());
+        QCOMPARE(loadSession(relabelled.toStdString()).labels.sampleId, std::string("wafer 7, die C"));
+        QCOMPARE(sessions.recentFiles().first(), QFileInfo(relabelled).absoluteFilePath());
+        QCOMPARE(recent->actions().size(), 2);
+
+        QVERIFY(sessions.exportHdf5(dir.filePath("die-c.h5")));
+        QVERIFY(QFileInfo(dir.filePath("die-c.h5")).size() > 0);
+        Spectrum before{{1550.0, 1550.1, 1550.2}, {-30, -20, -30}, {-1, -2, -1}};
+        Spectrum after{{1550.0, 1550.1, 1550.2}, {-20, -3, -20}, {-1, -10, -1}};
+        spectra.setInitialSpectrum(before);
+        spectra.setCurrentSpectrum(after);
+        QVERIFY(sessions.exportSpectraCsv(dir.filePath("die-c.csv")));
+        QFile csv(dir.filePath("die-c.csv"));
+        QVERIFY(csv.open(QIODevice::ReadOnly));
+        QVERIFY(csv.readAll().contains("# sample_id: \"wafer 7, die C\""));  // what was measured goes along
+        QCOMPARE(readSpectrumCsv(dir.filePath("die-c.csv").toStdString()).dropDb, after.dropDb);
+        QCOMPARE(readSpectrumCsv(initialSpectrumCsvPath(dir.filePath("die-c.csv").toStdString())).dropDb, before.dropDb);
+
+        sessions.setRunSession(finishedSession(false));  // a run ended: shown, not saved anywhere yet
+        QVERIFY(!sessions.isSaved());
+        QVERIFY(sessions.currentFile().isEmpty());
+        for (int i = 0; i < SessionController::kMaxRecentFiles + 1; ++i)
+            QVERIFY(sessions.save(dir.filePath(QString("copy-%1.json").arg(i))));
+        QCOMPARE(sessions.recentFiles().size(), SessionController::kMaxRecentFiles);
+        QCOMPARE(QFileInfo(sessions.recentFiles().first()).fileName(), QString("copy-8.json"));
+
+        const QString journal = SessionController::journalPathForNewRun();
+        QVERIFY(journal.startsWith(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) + "/runs/run-"));
+        QVERIFY(SessionController::unfinishedRuns().isEmpty());
+        QFile cut(QFileInfo(journal).path() + "/run-cut.journal");
+        QVERIFY(cut.open(QIODevice::WriteOnly));
+        cut.close();
+        QCOMPARE(SessionController::unfinishedRuns(), QStringList{QFileInfo(cut).absoluteFilePath()});
+        cut.remove();
     }
 };
 
