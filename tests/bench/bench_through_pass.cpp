@@ -34,6 +34,15 @@ struct Outcome {
     std::vector<long> reads;
 };
 
+// Nearest-neighbour crosstalk in one direction only: each heater warms the
+// ring before it (backward) or the ring after it.
+void oneWayCrosstalk(ChipSpec& s, double fraction, bool backward) {
+    setNearestNeighbourCrosstalk(s, fraction);
+    for (int i = 0; i < s.crosstalk.rows(); ++i)
+        for (int j = 0; j < s.crosstalk.cols(); ++j)
+            if (i != j && j != (backward ? i + 1 : i - 1)) s.crosstalk(i, j) = 0;
+}
+
 bool isRetryStage(const StageSummary& s) { return s.stage.rfind("retry", 0) == 0; }
 
 Outcome runCase(const Case& c, int trials, std::uint64_t seed, const RandomDesignRanges& ranges) {
@@ -89,6 +98,18 @@ int main(int argc, char** argv) {
         {"no crosstalk, guess 0", noCrosstalk, [](FastOptions& o) { o.through.neighbourCrosstalkGuess = 0; }},
         {"uniform 1 % crosstalk, guess 0.01", [](ChipSpec& s) { setNearestNeighbourCrosstalk(s, 0.01); },
          [](FastOptions& o) { o.through.neighbourCrosstalkGuess = 0.01; }},
+        {"uniform 1 %, guess 0.01, 12-bit heaters",
+         [](ChipSpec& s) {
+             setNearestNeighbourCrosstalk(s, 0.01);
+             s.dacBits = 12;
+         },
+         [](FastOptions& o) { o.through.neighbourCrosstalkGuess = 0.01; }},
+        // which direction hurts: a heater on the ring before it (which the
+        // pass compensates) or on the ring after it (not yet tuned)
+        {"1 %, heater on the ring before only, guess 0.01", [](ChipSpec& s) { oneWayCrosstalk(s, 0.01, true); },
+         [](FastOptions& o) { o.through.neighbourCrosstalkGuess = 0.01; }},
+        {"1 %, heater on the ring after only, guess 0", [](ChipSpec& s) { oneWayCrosstalk(s, 0.01, false); },
+         [](FastOptions& o) { o.through.neighbourCrosstalkGuess = 0; }},
         {"12-bit heaters", [](ChipSpec& s) { s.dacBits = 12; }, defaults},
         {"coarse sweep of 64", asDrawn, [](FastOptions& o) { o.through.coarseSamples = 64; }},
     };
