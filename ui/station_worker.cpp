@@ -262,6 +262,8 @@ void StationWorker::emitSnapshot() {
     flushTraffic();
     emit snapshot(pending_);
     pending_.newReads.clear();
+    pending_.newPhasesRad.clear();  // each snapshot carries only its own reads' phases
+    pending_.map.reset();
     snapshotClock_.restart();
 }
 
