@@ -67,6 +67,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     qRegisterMetaType<HoldOutcome>();
     qRegisterMetaType<HeaterSetting>();
     qRegisterMetaType<Spectrum>();
+    qRegisterMetaType<ViewRequest>();
+    qRegisterMetaType<ViewResult>();
     qRegisterMetaType<std::vector<double>>();
     initRingAlignResources();
     setObjectName("mainWindow");
@@ -95,6 +97,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         plots_->spectrum()->replot();
     });
     connect(worker_, &StationWorker::failed, this, &MainWindow::onFailed);
+    connect(worker_, &StationWorker::viewComputed, this, &MainWindow::onViewComputed);
     connect(worker_, &StationWorker::log, this, &MainWindow::logLine);
     connect(worker_, &StationWorker::traffic, this, &MainWindow::onTraffic);
     workerThread_.setObjectName("station");
@@ -109,7 +112,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(sessions_, &SessionController::log, this, &MainWindow::logLine);
     connect(plots_, &PlotDeck::mapRingsChanged, this, [this](int x, int y) {
         worker_->setMapRings(x, y);
-        updateDetuningMap(codes_);
+        requestView();
         plots_->map()->replot();
     });
     buildHoldDock();  // before the controls dock, as the window always laid them out
@@ -236,7 +239,7 @@ QWidget* MainWindow::buildControls() {
     });
     connect(alignmentPanel_, &AlignmentPanel::targetChanged, this, [this](double nm) {
         if (!running_) plots_->spectrum()->setReferenceNm(nm);
-        if (!running_ && !codes_.empty()) updateDetuningMap(codes_);
+        if (!running_ && !codes_.empty()) requestView();
         plots_->spectrum()->replot();
         plots_->map()->replot();
     });
@@ -423,7 +426,7 @@ void MainWindow::onConnected(const StationInfo& info) {
     busy_ = false;
     station_ = info;
     runTargetNm_ = alignmentPanel_->targetNm();
-    chip_ = info.chip ? std::make_unique<SimulatedChip>(*info.chip) : nullptr;
+    chip_ = info.chip;
     codes_.assign(static_cast<size_t>(info.ringCount), 0.0);
     setState(QString("Connected: %1").arg(info.description), "#2e7d32");
     setWindowTitle(QString("RingAlign — %1").arg(info.description));
@@ -446,7 +449,7 @@ void MainWindow::onConnected(const StationInfo& info) {
     worker_->setMapRings(plots_->mapRingX(), plots_->mapRingY());
     resetRunPlots();
     plots_->spectrum()->clearSpectra();
-    updateDetuningMap(codes_);
+    requestView();
     updateControls();
     plots_->replotAll();
     emit stationConnected(true);
@@ -511,8 +514,7 @@ void MainWindow::applySnapshot(const RunSnapshot& snapshot) {
     // The simulator's true spectrum now; hardware cannot sweep the laser mid-run.
     if (!snapshot.liveSpectrum.empty()) plots_->spectrum()->setCurrentSpectrum(snapshot.liveSpectrum);
     if (snapshot.map)
-        plots_->showMap(*snapshot.map, snapshot.mapAlignedPower, snapshot.mapRingX, snapshot.mapRingY,
-                        QString("True phases at %1 nm; other rings as now").arg(runTargetNm_, 0, 'f', 3));
+        plots_->showMap(*snapshot.map, snapshot.mapAlignedPower, snapshot.mapRingX, snapshot.mapRingY, snapshot.mapNote);
     statusPanel_->setProgress(snapshot.stage, snapshot.reads, snapshot.elapsedS);
 }
 
@@ -548,8 +550,6 @@ void MainWindow::onRunFinished(const RunOutcome& outcome) {
 
 // ---------------------------------------------------------------- plots
 
-double MainWindow::fsrNm() const { return chip_ ? chip_->spec().design.fsrEstimateNm() : 2.47; }
-
 void MainWindow::resetRunPlots() {
     plots_->clearReads();
     // The spectrum before the run stays, dimmed, for comparison.
@@ -558,25 +558,36 @@ void MainWindow::resetRunPlots() {
     statusPanel_->clearProgress();
 }
 
-void MainWindow::updateDetuningMap(const std::vector<double>& codes) {
-    const int x = plots_->mapRingX(), y = plots_->mapRingY();
-    if (!plots_->mapRingsDiffer()) return;  // the deck says so
-    const double target = running_ ? runTargetNm_ : alignmentPanel_->targetNm();
-    if (chip_) {
-        // The true drop map at the target with the other rings where they are now.
-        const std::vector<double> phases = chip_->ringPhasesRad(target, codes.empty() ? codes_ : codes);
-        plots_->map()->setMap(computeDetuningMap(chip_->response(), phases, x, y, kMapPoints),
-                         chip_->response().alignedDropPower());
-        plots_->map()->setNote(QString("True phases at %1 nm; other rings as now").arg(target, 0, 'f', 3));
-    } else if (station_.connected) {
-        // Hardware cannot see ring phases: show the design's map with the others aligned.
-        static const FilterResponse model(loadDesign("paper5"));
-        if (model.ringCount() > std::max(x, y)) {
-            std::vector<double> phases(static_cast<size_t>(model.ringCount()), 0.0);
-            plots_->map()->setMap(computeDetuningMap(model, phases, x, y, kMapPoints), model.alignedDropPower());
-        }
-        plots_->map()->setNote("Hardware: design model; phases not observable");
+void MainWindow::requestView(const std::vector<std::vector<double>>& readCodes) {
+    ViewRequest request;
+    request.serial = ++viewSerial_;  // an answer to an older request is no longer drawn
+    request.chip = chip_;
+    request.designModel = !chip_ && station_.connected;
+    // during a run the snapshots carry the map (StationWorker::setMapRings); the worker is busy until it ends
+    if (running_ || (!request.chip && !request.designModel)) return;
+    request.targetNm = alignmentPanel_->targetNm();
+    request.codes = codes_;
+    request.ringX = plots_->mapRingX();
+    request.ringY = plots_->mapRingY();
+    request.phasesTargetNm = runTargetNm_;
+    request.readCodes = readCodes;
+    QMetaObject::invokeMethod(worker_, [w = worker_, request] { w->computeView(request); });
+}
+
+void MainWindow::onViewComputed(const ViewResult& view) {
+    // a newer request is on its way, or a run started since (its snapshots draw now)
+    if (view.serial != viewSerial_ || running_) return;
+    if (!view.error.isEmpty()) logLine(QString("No map or phases shown: %1").arg(view.error));
+    if (!view.phasesRad.empty() || !shownReads_.empty()) {  // the shown session's reads, with their phases if any
+        plots_->clearReads();
+        plots_->appendReads(shownReads_, view.phasesRad);
     }
+    shownReads_.clear();
+    if (view.map) plots_->showMap(*view.map, view.mapAlignedPower, view.mapRingX, view.mapRingY, view.note);
+    else if (!view.note.isEmpty() && plots_->mapRingsDiffer()) plots_->map()->setNote(view.note);
+    plots_->map()->replot();
+    plots_->convergence()->replot();
+    emit viewShown();
 }
 
 void MainWindow::showSession(const Session& session) {
@@ -592,43 +603,41 @@ void MainWindow::showSession(const Session& session) {
     plots_->spectrum()->setInitialSpectrum(session.spectrumBefore);
     plots_->spectrum()->setCurrentSpectrum(session.spectrumAfter.empty() ? session.spectrumBefore : session.spectrumAfter);
     if (std::isfinite(session.targetNm)) plots_->spectrum()->setReferenceNm(session.targetNm);
+    chip_.reset();
     if (session.chip.is_object()) {
         try {
-            chip_ = std::make_unique<SimulatedChip>(chipFromJson(session.chip.dump(), "session chip"));
+            chip_ = chipFromJson(session.chip.dump(), "session chip");
         } catch (const std::exception& e) {
-            chip_.reset();
             logLine(QString("Session chip unreadable (%1): no phases shown").arg(e.what()));
         }
-    } else {
-        chip_.reset();
     }
-    const int rings = chip_ ? chip_->spec().ringCount()
+    const int rings = chip_ ? chip_->ringCount()
                             : (session.reads.empty() ? station_.ringCount
                                                      : static_cast<int>(session.reads.back().codes.size()));
     if (rings >= 2) plots_->setRingCount(rings, true);
-    plots_->clearReads();
-    plots_->convergence()->showPhaseError(chip_ != nullptr);
-    std::vector<ReadRecord> reads;
-    reads.reserve(session.reads.size());
-    std::vector<std::vector<double>> phases;  // a file's session: its chip's phases, once
+    plots_->convergence()->showPhaseError(chip_.has_value());
+    shownReads_.clear();
+    std::vector<std::vector<double>> readCodes;  // their phases come from the worker (onViewComputed)
     for (const SessionRead& r : session.reads) {
-        reads.push_back({r.stage, r.codes, r.reading});
-        if (!chip_) continue;
-        phases.push_back(chip_->ringPhasesRad(runTargetNm_, r.codes));
-        for (double& p : phases.back()) p = wrapPhase(p);
+        shownReads_.push_back({r.stage, r.codes, r.reading});
+        if (chip_) readCodes.push_back(r.codes);
     }
-    plots_->appendReads(reads, phases);
+    if (readCodes.empty() || running_) {  // no phases to wait for: the reads now
+        plots_->clearReads();
+        plots_->appendReads(shownReads_, {});
+        shownReads_.clear();
+    }  // else the plots keep what they show (a run's end: the same reads) until the phases come
     if (!session.reads.empty()) codes_ = session.reads.back().codes;
     if (!result.codes.empty()) codes_ = result.codes;
     if (chip_) {
-        plots_->heaters()->setRange(rings, chip_->spec().voltageLimitV, chip_->spec().vMax);
+        plots_->heaters()->setRange(rings, chip_->voltageLimitV, chip_->vMax);
         std::vector<double> volts;
-        for (double c : codes_) volts.push_back(chip_->voltageForCode(c));
+        for (double c : codes_) volts.push_back(chip_->vMax * c / chip_->codeMax());
         plots_->heaters()->setVoltages(volts);
     } else if (!result.voltagesV.empty()) {
         plots_->heaters()->setVoltages(result.voltagesV);
     }
-    if (chip_ || station_.connected) updateDetuningMap(codes_);
+    requestView(readCodes);
 
     statusPanel_->showSession(session, result);
     plots_->replotAll();

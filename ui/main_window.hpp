@@ -92,6 +92,8 @@ public:
     double lastAbortLatencyMs() const { return lastAbortLatencyMs_; }
     // Points of the simulator's live spectrum during a run (default 2001).
     void setLiveSpectrumPoints(int points) { worker_->setLiveSpectrumPoints(points); }
+    // The worker the window computes through (tests listen to its signals).
+    const StationWorker* worker() const { return worker_; }
     // Feeds a snapshot to every plot as a run would, then repaints them now
     // (benchmark: the cost of one refresh).
     void applySnapshot(const RunSnapshot& snapshot);
@@ -110,6 +112,8 @@ signals:
     void holdFinished(bool held);
     void heatersApplied(bool ok);
     void spectrumShown();
+    // The worker's map (and a shown session's phases) for the latest request is drawn.
+    void viewShown();
 
 protected:
     void closeEvent(QCloseEvent* event) override;
@@ -149,9 +153,11 @@ private:
 
     // Plots from the current codes and read history.
     void resetRunPlots();
-    void updateDetuningMap(const std::vector<double>& codes);
+    // Asks the worker for the map of the chosen rings at the target with the
+    // heaters as now (and the phases of a shown session's reads): onViewComputed draws it.
+    void requestView(const std::vector<std::vector<double>>& readCodes = {});
+    void onViewComputed(const ViewResult& view);
     void showSession(const Session& session);
-    double fsrNm() const;
 
     StationPanel* stationPanel_ = nullptr;  // wafer, ports, profile, Connect, the state line
     AlignmentPanel* alignmentPanel_ = nullptr;  // target, method, Align/Abort/Measure, hold settings
@@ -163,7 +169,9 @@ private:
     QThread workerThread_;
     StationWorker* worker_ = nullptr;  // lives in workerThread_
     StationInfo station_;
-    std::unique_ptr<SimulatedChip> chip_;  // GUI-side copy of a simulator's chip: phases, map, live spectra
+    std::optional<ChipSpec> chip_;     // the shown chip (simulator's or session's): its physics is the worker's
+    quint64 viewSerial_ = 0;           // the latest ViewRequest
+    std::vector<ReadRecord> shownReads_;  // a shown session's reads, until their phases come
     bool running_ = false;
     int snapshotsApplied_ = 0;
     int trafficBatches_ = 0;

@@ -46,7 +46,7 @@ void MainWindow::showHeaterSetting(const HeaterSetting& s, const QString& what) 
     plots_->heaters()->setVoltages(s.voltagesV);
     plots_->heaters()->replot();
     heaterPanel_->showCodes(s.codes);
-    if (chip_) updateDetuningMap(codes_);
+    if (chip_) requestView();
     QStringList text;
     for (double v : s.voltagesV) text << QString::number(v, 'f', 3);
     logLine(QString("Applied %1: heaters at %2 V").arg(what, text.join(", ")));

@@ -51,6 +51,31 @@ struct RunSnapshot {
     std::optional<DetuningMap> map;    // of rings mapRingX x mapRingY, the others as now
     double mapAlignedPower = 1;
     int mapRingX = -1, mapRingY = -1;
+    QString mapNote;                   // what the map shows
+};
+
+// What the window asks the worker to compute while no run goes on (the ring
+// pair or the target changed, heaters were set, a session was opened): the
+// detuning map, and for a shown session every read's ring phases.
+struct ViewRequest {
+    quint64 serial = 0;                // the window draws only the answer to its latest request
+    std::optional<ChipSpec> chip;      // the chip whose true physics to show (simulator or session)
+    bool designModel = false;          // no chip (hardware): the design's map with the other rings aligned
+    double targetNm = 0;               // of the map
+    std::vector<double> codes;         // the heaters the map holds the other rings at
+    int ringX = -1, ringY = -1;        // the map's pair; no map unless they differ
+    double phasesTargetNm = 0;         // of readCodes' phases (the session's target)
+    std::vector<std::vector<double>> readCodes;  // a shown session's reads: their phases too
+};
+
+struct ViewResult {
+    quint64 serial = 0;
+    std::optional<DetuningMap> map;
+    double mapAlignedPower = 1;
+    int mapRingX = -1, mapRingY = -1;
+    QString note;                      // what the map shows, or why there is none
+    std::vector<std::vector<double>> phasesRad;  // wrapped, one per read of the request
+    QString error;                     // the chip could not take the codes; "" none
 };
 
 // The end of a run, a spectrum measurement or a connection attempt.
@@ -79,3 +104,5 @@ Q_DECLARE_METATYPE(ringalign::ui::HeaterSetting)
 Q_DECLARE_METATYPE(ringalign::ui::RunSnapshot)
 Q_DECLARE_METATYPE(ringalign::ui::RunOutcome)
 Q_DECLARE_METATYPE(ringalign::Spectrum)
+Q_DECLARE_METATYPE(ringalign::ui::ViewRequest)
+Q_DECLARE_METATYPE(ringalign::ui::ViewResult)

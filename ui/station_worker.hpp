@@ -70,6 +70,8 @@ public slots:
     // drifting as `drift` says (simulators; "" none). Abort ends the hold and
     // leaves the heaters as they are (the filter stays aligned).
     void hold(double targetNm, double seconds, const QString& drift, const QString& sessionPath);
+    // The map and phases the window shows outside a run (station_worker_view.cpp): viewComputed.
+    void computeView(const ringalign::ui::ViewRequest& request);
 
 signals:
     void connected(const ringalign::ui::StationInfo& info);
@@ -80,6 +82,7 @@ signals:
     // A sweep as it comes in (at most ~30 a second): the points so far, of totalPoints.
     void spectrumProgress(const ringalign::Spectrum& partial, int totalPoints);
     void heatersSet(const ringalign::ui::HeaterSetting& setting);
+    void viewComputed(const ringalign::ui::ViewResult& view);
     void holdProgress(const ringalign::ui::HoldTrace& trace);
     void holdFinished(const ringalign::ui::HoldOutcome& outcome);
     void failed(const QString& what);  // connect or measure errors (runs report through runFinished)

@@ -38,7 +38,9 @@ private slots:
         MainWindow window;  // fresh, not connected to anything
         window.show();
         QVERIFY(!window.isConnected());
+        QSignalSpy view(&window, &MainWindow::viewShown);  // the chip's phases come from the worker
         QVERIFY(window.openSession(sessionPath_));
+        QVERIFY(view.wait(10000));
         const Session& opened = *window.lastSession();
         QCOMPARE(opened.reads.size(), saved_.reads.size());
         QCOMPARE(window.spectrumPlot()->currentSpectrum().dropDb, savedSpectrum_.dropDb);
@@ -90,7 +92,9 @@ private slots:
         }
         MainWindow window;
         window.show();
+        QSignalSpy view(&window, &MainWindow::viewShown);
         QVERIFY(window.openSession(QString::fromStdString(journalPathFor(sessionPath))));
+        QVERIFY(view.wait(10000));
         QVERIFY(!window.lastSession()->complete);
         QCOMPARE(window.lastSession()->reads.size(), std::min<size_t>(40, saved_.reads.size()));
         QCOMPARE(window.convergencePlot()->pointCount(), static_cast<int>(window.lastSession()->reads.size()));
