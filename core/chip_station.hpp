@@ -53,6 +53,7 @@ public:
     // Called after every step of simulated time (a read, or at most one read
     // time of idling) with its length; the station shows the state it ended in.
     void setTimeObserver(std::function<void(double seconds)> observer) { timeObserver_ = std::move(observer); }
+    const std::function<void(double seconds)>& timeObserver() const { return timeObserver_; }
     // How far (dB) the drop now falls short of the perfectly aligned filter's.
     double dropShortfallDb() const { return chip_.dropShortfallDb(emittedWavelengthNm(), codes_); }
 

@@ -86,6 +86,10 @@ std::vector<double> HoldLoop::codesFor(const std::vector<double>& drives) const 
 
 double HoldLoop::readCodes(const std::vector<double>& codes) {
     if (paced_) {
+        // The wait is spent on the lock point as it stands now: a fit, a
+        // common move or a pair move since the last read changed it, and the
+        // heaters would otherwise keep the old one until this read.
+        parkOnLockPoint();
         // spaced to follow the drift, never faster than the budget allows on average since the lock began
         const double budget = 1.0 / options_.maxReadsPerSecond;
         const double spaced = lastReadS_ + std::max(readIntervalS_, budget);
@@ -96,18 +100,19 @@ double HoldLoop::readCodes(const std::vector<double>& codes) {
     objective_.setCodes(codes);
     const double drop = objective_.read().drop;
     ++result_.reads;
-    if (paced_) {  // until the next read the heaters sit on the lock point, not on a probe
-        const std::vector<double> lock = codesFor(drive_);
-        if (lock != codes) {
-            objective_.setCodes(lock);
-            objective_.applySettings();
-        }
-    }
+    if (paced_) parkOnLockPoint();  // until the next read the heaters sit on the lock point, not on a probe
     if (locked_) {
         ++result_.lockReads;
         lowRun_ = drop < options_.lostFraction * result_.referenceDrop ? lowRun_ + 1 : 0;
     }
     return drop;
+}
+
+void HoldLoop::parkOnLockPoint() {
+    const std::vector<double> lock = codesFor(drive_);
+    if (objective_.codes() == lock) return;
+    objective_.setCodes(lock);
+    objective_.applySettings();
 }
 
 void HoldLoop::measureReference() {

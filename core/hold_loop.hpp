@@ -20,6 +20,8 @@ public:
     double driveOf(double code) const;
     double codeFor(double drive) const;  // rounded, within [0, codeLimit]
     std::vector<double> codesFor(const std::vector<double>& drives) const;
+    // The codes of the lock point as the loop holds it now.
+    std::vector<double> lockCodes() const { return codesFor(drive_); }
 
 private:
     Objective& objective_;
@@ -45,6 +47,8 @@ private:
 
     // One paced read at these codes; counts it and watches for a lost filter.
     double readCodes(const std::vector<double>& codes);
+    // The heaters to the lock point's codes (no read) when they are elsewhere.
+    void parkOnLockPoint();
     void measureReference();
     void calibrate();
     void calibrateRing(int ring, const std::vector<double>& drive, const std::vector<double>& drop);

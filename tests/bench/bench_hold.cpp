@@ -41,10 +41,43 @@ struct Outcome {
     HoldRun run;
     long stepRecoveryReads = -1;  // reads from the step until the drop is back within 0.2 dB
     std::map<std::string, long> readsBeyond02Db;  // trace: by stage
+    // trace: the locked time beyond 0.2 dB, in reads (by stage and by what the
+    // read moved from the lock point: "lock", "ring K", "pair", "common") and between reads
+    std::map<std::string, double> secondsBeyond02Db;
+    // trace with the grid bound: samples of the locked time (every 10 ms) where
+    // even the best codes within +-2 of each lock code fall short by more than 0.2 dB
+    long boundSamples = 0, boundBeyond02Db = 0;
 };
 
+// The least shortfall (dB) of any codes within +-reach of `codes` on every ring, at the chip's state now.
+double bestGridShortfallDb(const SimulatedChip& chip, double wavelengthNm, const std::vector<double>& codes,
+                           int reach) {
+    const int n = static_cast<int>(codes.size()), side = 2 * reach + 1;
+    long combos = 1;
+    for (int i = 0; i < n; ++i) combos *= side;
+    double best = 1e9;
+    std::vector<double> c(n);
+    for (long k = 0; k < combos; ++k) {
+        long r = k;
+        for (int i = 0; i < n; ++i, r /= side) c[i] = chip.clampCode(i, codes[i] + static_cast<double>(r % side - reach));
+        best = std::min(best, chip.dropShortfallDb(wavelengthNm, c));
+    }
+    return best;
+}
+
+// What a read moved away from the lock point (the codes the heaters sat on before it).
+std::string probeKind(const std::vector<double>& lock, const std::vector<double>& codes) {
+    std::vector<int> moved;
+    for (size_t i = 0; i < codes.size() && i < lock.size(); ++i)
+        if (codes[i] != lock[i]) moved.push_back(static_cast<int>(i));
+    if (moved.empty()) return "lock";
+    if (moved.size() == 1) return "ring " + std::to_string(moved[0] + 1);
+    if (moved.size() == 2 && moved[1] == moved[0] + 1) return "pair";
+    return moved.size() == codes.size() ? "common" : "other";
+}
+
 Outcome holdOnce(const Chip& chip, const std::string& drift, double seconds, bool trace = false,
-                 double stepAtS = -1) {
+                 double stepAtS = -1, bool bound = false) {
     ChipStation station(chip.spec, chip.targetNm, 7);
     station.setDrift(parseDriftProfile(drift), 11);
     HoldRunOptions o;
@@ -52,8 +85,60 @@ Outcome holdOnce(const Chip& chip, const std::string& drift, double seconds, boo
     o.seconds = seconds;
     Outcome out;
     long reads = 0, readsAtStep = -1;
+    // trace: each step of simulated time is held until the next; a read claims the last one
+    struct Step {
+        double seconds = 0, shortfallDb = 0;
+        std::vector<double> codes;
+    } pending;
+    bool hooked = false;
+    std::vector<double> lock;
+    double lastIdleDb = 0;
+    std::string lastStage, lastKind;
+    auto settle = [&](const std::string& what) {
+        const bool locked = lastStage == "hold" || lastStage == "relock";
+        if (locked && pending.seconds > 0 && pending.shortfallDb > 0.2) out.secondsBeyond02Db[what] += pending.seconds;
+        pending.seconds = 0;
+    };
     o.progress = [&](const std::string& stage, const std::vector<double>& codes, const Reading& r, double t) {
         ++reads;
+        if (trace && !hooked) {  // after runHold's own scoring observer, chained to it
+            hooked = true;
+            auto scoring = station.timeObserver();
+            station.setTimeObserver([&, scoring](double dt) {
+                if (scoring) scoring(dt);
+                if (pending.seconds > 0) { lock = pending.codes; lastIdleDb = pending.shortfallDb; }  // a step no read claimed: the heaters idle on the lock point
+                settle("between reads after " + lastStage + (std::getenv("KIND") ? " " + lastKind : std::string()));
+                const bool locked = lastStage == "hold" || lastStage == "relock";
+                if (bound && locked && std::floor(station.timeS() / 0.01) != std::floor((station.timeS() - dt) / 0.01)) {
+                    ++out.boundSamples;
+                    if (bestGridShortfallDb(*station.simulatedChip(), station.emittedWavelengthNm(), station.codes(), 2) > 0.2)
+                        ++out.boundBeyond02Db;
+                    else if (std::getenv("MISSED") && station.dropShortfallDb() > 0.2) {
+                        // DEBUG: what the best move was
+                        const SimulatedChip& sc = *station.simulatedChip();
+                        std::vector<double> base = station.codes(), c(base.size()), bestc;
+                        double best = 1e9;
+                        const int n = base.size();
+                        for (long k = 0; k < 3125; ++k) { long r = k; for (int i = 0; i < n; ++i, r /= 5) c[i] = sc.clampCode(i, base[i] + (r % 5 - 2));
+                            double v = sc.dropShortfallDb(station.emittedWavelengthNm(), c); if (v < best) { best = v; bestc = c; } }
+                        std::printf("MISSED t %.3f now %.3f best %.3f move", station.timeS(), station.dropShortfallDb(), best);
+                        for (int i = 0; i < n; ++i) std::printf(" %+.0f", bestc[i] - base[i]);
+                        std::printf("  codes"); for (int i = 0; i < n; ++i) std::printf(" %.0f", base[i]);
+                        std::printf("\n");
+                    }
+                }
+                pending = {dt, station.dropShortfallDb(), station.codes()};
+            });
+        } else if (trace && (stage == "hold" || stage == "relock")) {
+            if (std::getenv("DUMP") && station.timeS() > std::atof(std::getenv("DUMP")) && station.timeS() < std::atof(std::getenv("DUMP")) + 0.5) {
+                std::printf("DUMP %.4f %s %-8s idle-before %.3f read %.3f  codes", station.timeS(), stage.c_str(), probeKind(lock, codes).c_str(), lastIdleDb, pending.shortfallDb);
+                for (double c : codes) std::printf(" %.0f", c);
+                std::printf("\n");
+            }
+            lastKind = probeKind(lock, codes);
+            settle(stage + " " + lastKind);
+        }
+        lastStage = stage;
         const double shortfall = station.dropShortfallDb();
         if (stepAtS >= 0 && readsAtStep < 0 && station.timeS() >= stepAtS) readsAtStep = reads;
         if (readsAtStep >= 0 && out.stepRecoveryReads < 0 && shortfall <= 0.2) out.stepRecoveryReads = reads - readsAtStep;
@@ -93,13 +178,21 @@ int main(int argc, char** argv) {
                 if (c.name == "die " + which) chip = c;  // its target as in the table
         } else
             chip = {which, randomChip(std::strtoull(which.c_str(), nullptr, 10), loadDesign("paper5")), 1550.0};
-        const Outcome o = holdOnce(chip, drift, seconds, true);
+        const bool bound = argc > 5 && std::string(argv[5]) == "bound";
+        const Outcome o = holdOnce(chip, drift, seconds, true, -1, bound);
         for (const RelockEvent& e : o.run.hold.relocks)
             std::printf("relock ring %d at %.3f s %s, %ld reads\n", e.ring + 1, e.timeS, e.upward ? "up" : "down",
                         e.reads);
         std::printf("reads beyond 0.2 dB:");
         for (const auto& [stage, count] : o.readsBeyond02Db) std::printf(" %s %ld", stage.c_str(), count);
         std::printf("\n");
+        std::printf("locked time beyond 0.2 dB (ms):");
+        for (const auto& [what, seconds] : o.secondsBeyond02Db)
+            if (seconds >= 0.5e-3) std::printf("  %s %.0f", what.c_str(), 1e3 * seconds);
+        std::printf("\n");
+        if (bound)
+            std::printf("grid bound: %.2f %% of %ld samples (every 10 ms) beyond 0.2 dB at the best codes within +-2 of the lock's\n",
+                        100.0 * o.boundBeyond02Db / std::max(o.boundSamples, 1L), o.boundSamples);
         printRow(chip, drift.c_str(), o);
         return 0;
     }

@@ -8,6 +8,7 @@
 #include "chip_station.hpp"
 #include "drift.hpp"
 #include "filter_design.hpp"
+#include "hold_loop.hpp"
 #include "hold_run.hpp"
 
 using namespace ringalign;
@@ -97,4 +98,48 @@ TEST(Hold, TakesNoSideLobeOfTheCalibrationSweepForAnAlias) {
     for (const RelockEvent& e : run.hold.relocks) ++perRing[e.ring];
     for (int i = 0; i < 5; ++i) EXPECT_LE(perRing[i], 1) << "ring " << i + 1 << ": 16 K is less than a period";
     EXPECT_GE(run.fractionWithin05Db, 0.98);
+}
+
+TEST(Hold, WaitsBetweenReadsOnTheLockPointAsItStandsNow) {
+    // Every probe costs drop, and so does waiting on a stale point: after a
+    // fit or a common move the heaters go to the new lock point before the
+    // wait for the next read, not with that read. Die D's sine moves the lock
+    // point every cycle (one code there is most of a dither).
+    ChipStation station(demoDie("D"), 1552.0, 7);
+    station.setDrift(parseDriftProfile("sine:5:10"), 11);
+    HoldOptions o;
+    o.codeLimit = station.simulatedChip()->codeLimit();
+    const hold_detail::HoldLoop* loop = nullptr;
+    long waits = 0, stale = 0, moves = 0;
+    std::vector<double> lastWait;
+    struct WatchingClock : HoldClock {
+        ChipStation& station;
+        std::function<void()> onWait;
+        explicit WatchingClock(ChipStation& s) : station(s) {}
+        double nowS() override { return station.timeS(); }
+        void waitUntilS(double tS) override {
+            onWait();
+            if (tS > station.timeS()) station.idleS(tS - station.timeS());
+        }
+    } clock(station);
+    clock.onWait = [&] {
+        ++waits;
+        if (station.codes() != loop->lockCodes()) ++stale;
+        if (!lastWait.empty() && station.codes() != lastWait) ++moves;
+        lastWait = station.codes();
+    };
+    const double startS = station.timeS();
+    o.keepGoing = [&] { return station.timeS() - startS < 3.0; };
+    station.setWavelengthNm(1552.0);
+    AlignmentOptions a;
+    a.method = AlignmentMethod::Fast;
+    ASSERT_FALSE(align(station, a).aborted);
+    ASSERT_TRUE(station.alignedWithin(0.5));
+    hold_detail::HoldLoop holding(station, clock, o);
+    loop = &holding;
+    const HoldResult r = holding.run();
+    EXPECT_FALSE(r.lost);
+    EXPECT_GT(waits, 1000);
+    EXPECT_GT(moves, 50) << "the lock point moved while the sine drifted";
+    EXPECT_EQ(stale, 0) << "waits on a point the loop had left";
 }
