@@ -5,7 +5,9 @@
 // 1 K/s 30 s >= 99 % within 0.5 dB and >= 95 % within 0.2 dB; sine +-5 K,
 // 10 s period, 60 s >= 99 % within 0.2 dB; a 1 K step back within 10 N reads.
 //   bench_hold                  demo dies A-D and random chips (seeds 101-104)
-//   bench_hold trace DRIFT SECONDS [die|seed]   one hold, a line every 100 reads, then its relocks
+//   bench_hold trace DRIFT SECONDS [die|seed] [bound] [noise=N]   one hold, a line every 100 reads, then its
+//       relocks, the locked time beyond 0.2 dB by what the reads probed; with bound, the best codes near the
+//       lock's (slow); noise=N another detector noise stream (the bench's is 7)
 #include <cmath>
 #include <map>
 #include <cstdio>
@@ -44,9 +46,11 @@ struct Outcome {
     // trace: the locked time beyond 0.2 dB, in reads (by stage and by what the
     // read moved from the lock point: "lock", "ring K", "pair", "common") and between reads
     std::map<std::string, double> secondsBeyond02Db;
-    // trace with the grid bound: samples of the locked time (every 10 ms) where
+    // trace with the grid bound: samples of the locked idle time (every 10 ms) where
     // even the best codes within +-2 of each lock code fall short by more than 0.2 dB
     long boundSamples = 0, boundBeyond02Db = 0;
+    // ... and where the lock's codes were beyond 0.2 dB though those were not, and one code on one ring would do
+    long boundLockMissed = 0, boundOneCodeAway = 0;
 };
 
 // The least shortfall (dB) of any codes within +-reach of `codes` on every ring, at the chip's state now.
@@ -65,6 +69,17 @@ double bestGridShortfallDb(const SimulatedChip& chip, double wavelengthNm, const
     return best;
 }
 
+// Whether one code up or down on one ring brings the shortfall within limitDb.
+bool oneCodeFixes(const SimulatedChip& chip, double wavelengthNm, const std::vector<double>& codes, double limitDb) {
+    for (size_t i = 0; i < codes.size(); ++i)
+        for (double d : {-1.0, 1.0}) {
+            std::vector<double> c = codes;
+            c[i] = chip.clampCode(static_cast<int>(i), c[i] + d);
+            if (chip.dropShortfallDb(wavelengthNm, c) <= limitDb) return true;
+        }
+    return false;
+}
+
 // What a read moved away from the lock point (the codes the heaters sat on before it).
 std::string probeKind(const std::vector<double>& lock, const std::vector<double>& codes) {
     std::vector<int> moved;
@@ -77,8 +92,8 @@ std::string probeKind(const std::vector<double>& lock, const std::vector<double>
 }
 
 Outcome holdOnce(const Chip& chip, const std::string& drift, double seconds, bool trace = false,
-                 double stepAtS = -1, bool bound = false) {
-    ChipStation station(chip.spec, chip.targetNm, 7);
+                 double stepAtS = -1, bool bound = false, std::uint64_t noiseSeed = 7) {
+    ChipStation station(chip.spec, chip.targetNm, noiseSeed);
     station.setDrift(parseDriftProfile(drift), 11);
     HoldRunOptions o;
     o.targetNm = chip.targetNm;
@@ -92,7 +107,6 @@ Outcome holdOnce(const Chip& chip, const std::string& drift, double seconds, boo
     } pending;
     bool hooked = false;
     std::vector<double> lock;
-    double lastIdleDb = 0;
     std::string lastStage, lastKind;
     auto settle = [&](const std::string& what) {
         const bool locked = lastStage == "hold" || lastStage == "relock";
@@ -106,35 +120,26 @@ Outcome holdOnce(const Chip& chip, const std::string& drift, double seconds, boo
             auto scoring = station.timeObserver();
             station.setTimeObserver([&, scoring](double dt) {
                 if (scoring) scoring(dt);
-                if (pending.seconds > 0) { lock = pending.codes; lastIdleDb = pending.shortfallDb; }  // a step no read claimed: the heaters idle on the lock point
-                settle("between reads after " + lastStage + (std::getenv("KIND") ? " " + lastKind : std::string()));
                 const bool locked = lastStage == "hold" || lastStage == "relock";
-                if (bound && locked && std::floor(station.timeS() / 0.01) != std::floor((station.timeS() - dt) / 0.01)) {
-                    ++out.boundSamples;
-                    if (bestGridShortfallDb(*station.simulatedChip(), station.emittedWavelengthNm(), station.codes(), 2) > 0.2)
-                        ++out.boundBeyond02Db;
-                    else if (std::getenv("MISSED") && station.dropShortfallDb() > 0.2) {
-                        // DEBUG: what the best move was
+                if (pending.seconds > 0) {  // a step no read claimed: the heaters idled on the lock point
+                    lock = pending.codes;
+                    // sampled every 10 ms of idling (the chip now is one step on: at most a read's drift)
+                    if (bound && locked && std::floor(station.timeS() / 0.01) != std::floor((station.timeS() - dt) / 0.01)) {
                         const SimulatedChip& sc = *station.simulatedChip();
-                        std::vector<double> base = station.codes(), c(base.size()), bestc;
-                        double best = 1e9;
-                        const int n = base.size();
-                        for (long k = 0; k < 3125; ++k) { long r = k; for (int i = 0; i < n; ++i, r /= 5) c[i] = sc.clampCode(i, base[i] + (r % 5 - 2));
-                            double v = sc.dropShortfallDb(station.emittedWavelengthNm(), c); if (v < best) { best = v; bestc = c; } }
-                        std::printf("MISSED t %.3f now %.3f best %.3f move", station.timeS(), station.dropShortfallDb(), best);
-                        for (int i = 0; i < n; ++i) std::printf(" %+.0f", bestc[i] - base[i]);
-                        std::printf("  codes"); for (int i = 0; i < n; ++i) std::printf(" %.0f", base[i]);
-                        std::printf("\n");
+                        const double nm = station.emittedWavelengthNm();
+                        ++out.boundSamples;
+                        if (bestGridShortfallDb(sc, nm, lock, 2) > 0.2)
+                            ++out.boundBeyond02Db;
+                        else if (sc.dropShortfallDb(nm, lock) > 0.2) {
+                            ++out.boundLockMissed;
+                            if (oneCodeFixes(sc, nm, lock, 0.2)) ++out.boundOneCodeAway;
+                        }
                     }
                 }
+                settle("between reads after " + lastKind);
                 pending = {dt, station.dropShortfallDb(), station.codes()};
             });
         } else if (trace && (stage == "hold" || stage == "relock")) {
-            if (std::getenv("DUMP") && station.timeS() > std::atof(std::getenv("DUMP")) && station.timeS() < std::atof(std::getenv("DUMP")) + 0.5) {
-                std::printf("DUMP %.4f %s %-8s idle-before %.3f read %.3f  codes", station.timeS(), stage.c_str(), probeKind(lock, codes).c_str(), lastIdleDb, pending.shortfallDb);
-                for (double c : codes) std::printf(" %.0f", c);
-                std::printf("\n");
-            }
             lastKind = probeKind(lock, codes);
             settle(stage + " " + lastKind);
         }
@@ -178,8 +183,22 @@ int main(int argc, char** argv) {
                 if (c.name == "die " + which) chip = c;  // its target as in the table
         } else
             chip = {which, randomChip(std::strtoull(which.c_str(), nullptr, 10), loadDesign("paper5")), 1550.0};
-        const bool bound = argc > 5 && std::string(argv[5]) == "bound";
-        const Outcome o = holdOnce(chip, drift, seconds, true, -1, bound);
+        bool bound = false;
+        std::uint64_t noiseSeed = 7;  // the detector noise's stream (the full bench's)
+        for (int k = 5; k < argc; ++k) {
+            const std::string a = argv[k];
+            if (a == "bound")
+                bound = true;
+            else if (a.rfind("noise=", 0) == 0)
+                noiseSeed = std::strtoull(a.c_str() + 6, nullptr, 10);
+        }
+        // a step profile: the reads it takes to come back, counted from the step's time (default 1 s)
+        double stepAtS = -1;
+        if (drift.rfind("step:", 0) == 0) {
+            const size_t colon = drift.find(':', 5);
+            stepAtS = colon == std::string::npos ? 1.0 : std::atof(drift.c_str() + colon + 1);
+        }
+        const Outcome o = holdOnce(chip, drift, seconds, true, stepAtS, bound, noiseSeed);
         for (const RelockEvent& e : o.run.hold.relocks)
             std::printf("relock ring %d at %.3f s %s, %ld reads\n", e.ring + 1, e.timeS, e.upward ? "up" : "down",
                         e.reads);
@@ -191,8 +210,12 @@ int main(int argc, char** argv) {
             if (seconds >= 0.5e-3) std::printf("  %s %.0f", what.c_str(), 1e3 * seconds);
         std::printf("\n");
         if (bound)
-            std::printf("grid bound: %.2f %% of %ld samples (every 10 ms) beyond 0.2 dB at the best codes within +-2 of the lock's\n",
-                        100.0 * o.boundBeyond02Db / std::max(o.boundSamples, 1L), o.boundSamples);
+            std::printf("grid bound: %.2f %% of %ld samples (idling, every 10 ms) beyond 0.2 dB at the best codes within +-2 of the "
+                        "lock's; the lock beyond 0.2 dB though they were not: %.2f %%, of which one code on one ring "
+                        "from within: %.2f %%\n",
+                        100.0 * o.boundBeyond02Db / std::max(o.boundSamples, 1L), o.boundSamples,
+                        100.0 * o.boundLockMissed / std::max(o.boundSamples, 1L),
+                        100.0 * o.boundOneCodeAway / std::max(o.boundSamples, 1L));
         printRow(chip, drift.c_str(), o);
         return 0;
     }
