@@ -1,59 +1,26 @@
 #include "main_window.hpp"
 
-#include <QAction>
-#include <QApplication>
-#include <QCheckBox>
 #include <QCloseEvent>
-#include <QComboBox>
-#include <QDateTime>
-#include <QDir>
 #include <QDockWidget>
-#include <QDoubleSpinBox>
-#include <QFileDialog>
-#include <QFileInfo>
-#include <QFontDatabase>
-#include <QFontMetrics>
-#include <QFormLayout>
-#include <QGridLayout>
-#include <QGroupBox>
-#include <QHBoxLayout>
-#include <QLabel>
 #include <QLocale>
-#include <QMenu>
-#include <QMenuBar>
-#include <QMessageBox>
-#include <QPlainTextEdit>
-#include <QPushButton>
-#include <QScrollBar>
 #include <QSettings>
-#include <QSpinBox>
-#include <QSplitter>
-#include <QStandardPaths>
 #include <QStatusBar>
 #include <QVBoxLayout>
 #include <cmath>
 
 #include "alignment_panel.hpp"
-#include "chip.hpp"
-#include "detuning_map.hpp"
-#include "filter_design.hpp"
-#include "hardware_station.hpp"
-#include "heater_question.hpp"
 #include "heater_panel.hpp"
-#include "hold_charts.hpp"
-#include "laser.hpp"
-#include "metrics.hpp"
+#include "heater_question.hpp"
+#include "log_dock.hpp"
 #include "log_file.hpp"
-#include "plot_export.hpp"
+#include "metrics.hpp"
 #include "plot_deck.hpp"
 #include "plots.hpp"
-#include "profile_picker.hpp"
 #include "sample_panel.hpp"
-#include "station_panel.hpp"
-#include "status_panel.hpp"
 #include "session_controller.hpp"
+#include "station_panel.hpp"
 #include "station_worker.hpp"
-#include "transport.hpp"
+#include "status_panel.hpp"
 
 // Q_INIT_RESOURCE may not be used inside a namespace; the .qrc lives in a static library.
 static void initRingAlignResources() { Q_INIT_RESOURCE(ringalign); }
@@ -99,7 +66,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(worker_, &StationWorker::failed, this, &MainWindow::onFailed);
     connect(worker_, &StationWorker::viewComputed, this, &MainWindow::onViewComputed);
     connect(worker_, &StationWorker::log, this, &MainWindow::logLine);
-    connect(worker_, &StationWorker::traffic, this, &MainWindow::onTraffic);
+    connect(worker_, &StationWorker::traffic, this, [this](const QStringList& lines) { logDock_->logTraffic(lines); });
     workerThread_.setObjectName("station");
     workerThread_.start();
 
@@ -123,33 +90,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     addDockWidget(Qt::LeftDockWidgetArea, controlsDock);
     buildHeaterDock();
 
-    logPane_ = new QPlainTextEdit;
-    logPane_->setObjectName("logPane");
-    logPane_->setReadOnly(true);
-    logPane_->setMaximumBlockCount(5000);
-    logPane_->setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
-    trafficCheck_ = new QCheckBox("Show device traffic");
-    trafficCheck_->setObjectName("trafficCheck");
-    trafficCheck_->setToolTip("List every line sent to and received from the board and the laser "
-                              "(> sent, < received; long lines cut at 160 characters)");
-    connect(trafficCheck_, &QCheckBox::toggled, this, [this](bool shown) { worker_->setTrafficShown(shown); });
-    auto* logDock = new QDockWidget("Log", this);
-    logDock->setObjectName("logDock");
-    logDock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
-    logDock->setWidget(logPane_);
-    // The checkbox rides in the dock's title bar: the pane keeps every row it had.
-    auto* logTitle = new QWidget;
-    auto* logTitleRow = new QHBoxLayout(logTitle);
-    logTitleRow->setContentsMargins(4, 1, 4, 1);
-    logTitleRow->addWidget(new QLabel("Log"));
-    logTitleRow->addStretch(1);
-    logTitleRow->addWidget(trafficCheck_);
-    logDock->setTitleBarWidget(logTitle);
-    addDockWidget(Qt::BottomDockWidgetArea, logDock);
-    // at least eight lines, about ten to start: a run's stages and a fault's context fit without scrolling
-    const int logLineHeight = QFontMetrics(logPane_->font()).lineSpacing();
-    logPane_->setMinimumHeight(logLineHeight * 8 + 12);
-    resizeDocks({logDock}, {logLineHeight * 10 + 12}, Qt::Vertical);
+    logDock_ = new LogDock(this);
+    connect(logDock_, &LogDock::trafficShownChanged, this, [this](bool shown) { worker_->setTrafficShown(shown); });
+    addDockWidget(Qt::BottomDockWidgetArea, logDock_);
+    resizeDocks({logDock_}, {logDock_->startHeight()}, Qt::Vertical);
 
     buildMenus();
     loadSettings();
@@ -197,35 +141,7 @@ QWidget* MainWindow::buildControls() {
     statusPanel_ = new StatusPanel;
     layout->addWidget(statusPanel_);
 
-    connect(stationPanel_, &StationPanel::readPaceChanged, this, [this](int us) { worker_->setReadPaceUs(us); });
-    connect(stationPanel_, &StationPanel::demoDieRequested, this, &MainWindow::connectDemoDie);
-    connect(stationPanel_, &StationPanel::problem, this, &MainWindow::showError);
-    connect(stationPanel_, &StationPanel::log, this, &MainWindow::logLine);
-    connect(stationPanel_, &StationPanel::randomChipRequested, this, [this](quint64 seed) {
-        if (running_ || busy_) return;
-        busy_ = true;
-        updateControls();
-        const int pace = stationPanel_->readPaceUs();
-        QMetaObject::invokeMethod(worker_, [w = worker_, seed, pace, p = stationPanel_->profile()] {
-            w->setNextProfile(p);
-            w->connectSimulator(QString(), seed, pace);
-        });
-    });
-    connect(stationPanel_, &StationPanel::hardwareRequested, this, [this](const HardwareRequest& r) {
-        busy_ = true;
-        updateControls();
-        setState("Connecting…", "#b8860b");
-        QMetaObject::invokeMethod(worker_, [w = worker_, r, p = stationPanel_->profile()] {
-            w->setNextProfile(p);
-            w->connectHardware(r.boardPort, r.laserPort, r.laserModel, r.voltageLimitV, r.watchdogMs);
-        });
-    });
-    connect(stationPanel_, &StationPanel::disconnectRequested, this, [this] {
-        const HeaterChoice choice = askAboutHeaters(this, heaterVoltagesNow(), "Disconnect");
-        if (choice == HeaterChoice::Cancel) return;
-        const bool keep = choice == HeaterChoice::Keep;
-        QMetaObject::invokeMethod(worker_, [w = worker_, keep] { w->disconnectStation(keep); });
-    });
+    connectStationPanel();
     connect(alignmentPanel_, &AlignmentPanel::alignRequested, this, &MainWindow::startAlignment);
     connect(alignmentPanel_, &AlignmentPanel::abortRequested, this, &MainWindow::abortAlignment);
     connect(alignmentPanel_, &AlignmentPanel::holdRequested, this, &MainWindow::startHold);
@@ -246,55 +162,13 @@ QWidget* MainWindow::buildControls() {
     return panel;
 }
 
-void MainWindow::buildMenus() {
-    QMenu* file = menuBar()->addMenu("&File");
-    sessions_->addFileActions(file);
-    file->addSeparator();
-    QAction* quit = file->addAction("&Quit", this, &QWidget::close);
-    quit->setShortcut(QKeySequence::Quit);
-    buildRunMenus();
-    buildPlotsMenu();
-    QMenu* help = menuBar()->addMenu("&Help");
-    help->addAction("&About RingAlign", this, [this] {
-        QMessageBox::about(this, "About RingAlign",
-                           "RingAlign: automatic resonance alignment of high-order microring filters, "
-                           "after Mak et al., IEEE JQE 2015.");
-    });
-}
-
-void MainWindow::buildPlotsMenu() {
-    QMenu* plots = menuBar()->addMenu("&Plots");
-    plots_->addResetAction(plots);
-    QAction* figuresAction = plots->addAction("Save &figures…", this, [this] {
-        const QString dir = QFileDialog::getExistingDirectory(this, "Save figures (PNG, SVG, PDF of every plot) in");
-        if (!dir.isEmpty()) saveFigures(dir);
-    });
-    figuresAction->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_F));
-    plots->addSeparator();
-    plots_->addPlotMenus(plots);
-}
-
-QStringList MainWindow::saveFigures(const QString& dir) {
-    // Named after the session file when there is one: the figures of run-20261213-071026 stay together.
-    const QString file = sessions_->currentFile();
-    const QString stem = file.isEmpty() ? QString("ringalign") : QFileInfo(file).completeBaseName();
-    try {
-        const QStringList written = ui::saveFigures(plots_->figures(), dir, stem);
-        logLine(QString("Saved %1 figures to %2 (%3-*.png, .svg, .pdf)").arg(written.size()).arg(dir, stem));
-        return written;
-    } catch (const std::exception& e) {
-        showError(QString("cannot save figures: %1").arg(e.what()));
-        return {};
-    }
-}
-
 // ---------------------------------------------------------------- settings
 
 void MainWindow::loadSettings() {
     QSettings settings;
     stationPanel_->loadSettings(settings);
-    trafficCheck_->setChecked(settings.value("log/showTraffic", true).toBool());
-    worker_->setTrafficShown(trafficCheck_->isChecked());
+    logDock_->loadSettings(settings);
+    worker_->setTrafficShown(logDock_->trafficShown());
     alignmentPanel_->loadSettings(settings);
     plots_->spectrum()->setReferenceNm(alignmentPanel_->targetNm());
     if (!restoreGeometry(settings.value("window/geometry").toByteArray())) resize(1500, 940);
@@ -304,7 +178,7 @@ void MainWindow::loadSettings() {
 void MainWindow::saveSettings() const {
     QSettings settings;
     stationPanel_->saveSettings(settings);
-    settings.setValue("log/showTraffic", trafficCheck_->isChecked());
+    logDock_->saveSettings(settings);
     alignmentPanel_->saveSettings(settings);
     settings.setValue("window/geometry", saveGeometry());
     settings.setValue("window/state", saveState());
@@ -325,26 +199,7 @@ void MainWindow::closeEvent(QCloseEvent* event) {
     event->accept();
 }
 
-std::vector<double> MainWindow::heaterVoltagesNow() {
-    std::vector<double> volts;
-    QMetaObject::invokeMethod(worker_, [&] { volts = worker_->heaterVoltages(); }, Qt::BlockingQueuedConnection);
-    return volts;
-}
-
 // ---------------------------------------------------------------- actions
-
-void MainWindow::connectDemoDie(const QString& die) {
-    if (running_ || busy_) return;
-    stationPanel_->chooseDie(die);
-    busy_ = true;
-    updateControls();
-    setState("Connecting…", "#b8860b");
-    const int pace = stationPanel_->readPaceUs();
-    QMetaObject::invokeMethod(worker_, [w = worker_, die, pace, p = stationPanel_->profile()] {
-        w->setNextProfile(p);
-        w->connectSimulator(die, 0, pace);
-    });
-}
 
 void MainWindow::setTargetNm(double nm) { alignmentPanel_->setTargetNm(nm); }
 void MainWindow::setMethod(const QString& method) { alignmentPanel_->setMethod(method); }
@@ -397,21 +252,9 @@ void MainWindow::updateControls() {
     heaterPanel_->setEnabled(idle && station_.connected);  // never while a run or hold drives them
 }
 
-void MainWindow::logLine(const QString& line) {
-    const QDateTime now = QDateTime::currentDateTime();
-    logPane_->appendPlainText(now.toString("HH:mm:ss.zzz  ") + line);
-    writeLogFile(now.toString("yyyy-MM-dd HH:mm:ss.zzz  ") + line);  // the file outlives the day: with the date
-}
-
-void MainWindow::onTraffic(const QStringList& lines) {
-    // One append per batch: a run's thousands of round trips never flood the event loop.
-    ++trafficBatches_;
-    trafficLines_ += lines.size();
-    if (!trafficCheck_->isChecked()) return;
-    const QString text = lines.join('\n');
-    logPane_->appendPlainText(text);
-    writeLogFile(text);
-}
+void MainWindow::logLine(const QString& line) { logDock_->logLine(line); }
+int MainWindow::trafficBatches() const { return logDock_->trafficBatches(); }
+long MainWindow::trafficLines() const { return logDock_->trafficLines(); }
 
 void MainWindow::showError(const QString& what) {
     // One line in the status and the log: a fault never opens a dialog.
@@ -421,65 +264,6 @@ void MainWindow::showError(const QString& what) {
 }
 
 // ---------------------------------------------------------------- worker events
-
-void MainWindow::onConnected(const StationInfo& info) {
-    busy_ = false;
-    station_ = info;
-    runTargetNm_ = alignmentPanel_->targetNm();
-    chip_ = info.chip;
-    codes_.assign(static_cast<size_t>(info.ringCount), 0.0);
-    setState(QString("Connected: %1").arg(info.description), "#2e7d32");
-    setWindowTitle(QString("RingAlign — %1").arg(info.description));
-    plots_->heaters()->setRange(info.ringCount, info.voltageLimitV, info.vMaxV);  // the limit in force, as the station says
-    if (!info.codes.empty()) codes_ = info.codes;  // a board keeps what it held
-    std::vector<double> volts;
-    for (double c : codes_) volts.push_back(c * info.vMaxV / info.codeMax);
-    shownVoltagesV_ = volts;
-    plots_->heaters()->setVoltages(volts);
-    heaterPanel_->setStation(info.ringCount, info.codeMax, info.vMaxV, info.voltageLimitV);
-    heaterPanel_->showCodes(codes_);
-    if (!info.connectNote.isEmpty()) {
-        statusPanel_->setError(info.connectNote);
-        logLine(info.connectNote);
-    }
-    if (!info.chip && info.vMaxV > 0) stationPanel_->setDacFullScaleV(info.vMaxV);  // this board's DAC full scale
-    plots_->convergence()->setReadingUnit(info.readingUnit);
-    plots_->convergence()->showPhaseError(info.chip.has_value());
-    plots_->setRingCount(info.ringCount);
-    worker_->setMapRings(plots_->mapRingX(), plots_->mapRingY());
-    resetRunPlots();
-    plots_->spectrum()->clearSpectra();
-    requestView();
-    updateControls();
-    plots_->replotAll();
-    emit stationConnected(true);
-    // What a simulated chip looks like before anything is tuned (on hardware a
-    // sweep takes a while: the user asks for it with "Measure spectrum").
-    if (!info.chip) return;
-    busy_ = true;
-    updateControls();
-    const double center = alignmentPanel_->targetNm();
-    QMetaObject::invokeMethod(worker_, [w = worker_, center] { w->measureSpectrum(center); });
-}
-
-void MainWindow::onDisconnected(const QString& reason) {
-    busy_ = measuring_ = false;
-    running_ = false;
-    station_ = StationInfo{};
-    heaterPanel_->setStation(0, 0, 0, 0);
-    setState(reason.isEmpty() ? "Disconnected" : "Disconnected: " + reason, "#777777");
-    setWindowTitle("RingAlign");
-    updateControls();
-}
-
-void MainWindow::onFailed(const QString& what) {
-    busy_ = measuring_ = false;
-    showError(what);
-    setState(station_.connected ? QString("Connected: %1").arg(station_.description) : "Disconnected",
-             station_.connected ? "#2e7d32" : "#777777");
-    updateControls();
-    if (!station_.connected) emit stationConnected(false);
-}
 
 void MainWindow::onSpectrum(const Spectrum& spectrum, const std::vector<double>& voltagesV) {
     busy_ = measuring_ = false;
@@ -549,98 +333,5 @@ void MainWindow::onRunFinished(const RunOutcome& outcome) {
 }
 
 // ---------------------------------------------------------------- plots
-
-void MainWindow::resetRunPlots() {
-    plots_->clearReads();
-    // The spectrum before the run stays, dimmed, for comparison.
-    if (!plots_->spectrum()->currentSpectrum().empty()) plots_->spectrum()->setInitialSpectrum(plots_->spectrum()->currentSpectrum());
-    plots_->spectrum()->setReferenceNm(running_ ? runTargetNm_ : alignmentPanel_->targetNm());
-    statusPanel_->clearProgress();
-}
-
-void MainWindow::requestView(const std::vector<std::vector<double>>& readCodes) {
-    ViewRequest request;
-    request.serial = ++viewSerial_;  // an answer to an older request is no longer drawn
-    request.chip = chip_;
-    request.designModel = !chip_ && station_.connected;
-    // during a run the snapshots carry the map (StationWorker::setMapRings); the worker is busy until it ends
-    if (running_ || (!request.chip && !request.designModel)) return;
-    request.targetNm = alignmentPanel_->targetNm();
-    request.codes = codes_;
-    request.ringX = plots_->mapRingX();
-    request.ringY = plots_->mapRingY();
-    request.phasesTargetNm = runTargetNm_;
-    request.readCodes = readCodes;
-    QMetaObject::invokeMethod(worker_, [w = worker_, request] { w->computeView(request); });
-}
-
-void MainWindow::onViewComputed(const ViewResult& view) {
-    // a newer request is on its way, or a run started since (its snapshots draw now)
-    if (view.serial != viewSerial_ || running_) return;
-    if (!view.error.isEmpty()) logLine(QString("No map or phases shown: %1").arg(view.error));
-    if (!view.phasesRad.empty() || !shownReads_.empty()) {  // the shown session's reads, with their phases if any
-        plots_->clearReads();
-        plots_->appendReads(shownReads_, view.phasesRad);
-    }
-    shownReads_.clear();
-    if (view.map) plots_->showMap(*view.map, view.mapAlignedPower, view.mapRingX, view.mapRingY, view.note);
-    else if (!view.note.isEmpty() && plots_->mapRingsDiffer()) plots_->map()->setNote(view.note);
-    plots_->map()->replot();
-    plots_->convergence()->replot();
-    emit viewShown();
-}
-
-void MainWindow::showSession(const Session& session) {
-    samplePanel_->setSessionShown(true);
-    SessionResult result;  // a loaded session's was checked by sessionFromJson; a run's is core's own
-    try {
-        result = sessionResult(session);
-    } catch (const std::exception& e) {
-        logLine(QString("Session result unreadable (%1): codes and figures not shown").arg(e.what()));
-    }
-    // The plots as they were at the session's end.
-    if (std::isfinite(session.targetNm)) runTargetNm_ = session.targetNm;
-    plots_->spectrum()->setInitialSpectrum(session.spectrumBefore);
-    plots_->spectrum()->setCurrentSpectrum(session.spectrumAfter.empty() ? session.spectrumBefore : session.spectrumAfter);
-    if (std::isfinite(session.targetNm)) plots_->spectrum()->setReferenceNm(session.targetNm);
-    chip_.reset();
-    if (session.chip.is_object()) {
-        try {
-            chip_ = chipFromJson(session.chip.dump(), "session chip");
-        } catch (const std::exception& e) {
-            logLine(QString("Session chip unreadable (%1): no phases shown").arg(e.what()));
-        }
-    }
-    const int rings = chip_ ? chip_->ringCount()
-                            : (session.reads.empty() ? station_.ringCount
-                                                     : static_cast<int>(session.reads.back().codes.size()));
-    if (rings >= 2) plots_->setRingCount(rings, true);
-    plots_->convergence()->showPhaseError(chip_.has_value());
-    shownReads_.clear();
-    std::vector<std::vector<double>> readCodes;  // their phases come from the worker (onViewComputed)
-    for (const SessionRead& r : session.reads) {
-        shownReads_.push_back({r.stage, r.codes, r.reading});
-        if (chip_) readCodes.push_back(r.codes);
-    }
-    if (readCodes.empty() || running_) {  // no phases to wait for: the reads now
-        plots_->clearReads();
-        plots_->appendReads(shownReads_, {});
-        shownReads_.clear();
-    }  // else the plots keep what they show (a run's end: the same reads) until the phases come
-    if (!session.reads.empty()) codes_ = session.reads.back().codes;
-    if (!result.codes.empty()) codes_ = result.codes;
-    if (chip_) {
-        plots_->heaters()->setRange(rings, chip_->voltageLimitV, chip_->vMax);
-        std::vector<double> volts;
-        for (double c : codes_) volts.push_back(chip_->vMax * c / chip_->codeMax());
-        plots_->heaters()->setVoltages(volts);
-    } else if (!result.voltagesV.empty()) {
-        plots_->heaters()->setVoltages(result.voltagesV);
-    }
-    requestView(readCodes);
-
-    statusPanel_->showSession(session, result);
-    plots_->replotAll();
-}
 
 }  // namespace ringalign::ui

@@ -1,31 +1,18 @@
 #pragma once
-// The main window: station panel, alignment controls, live plots, status and
-// the devices' log. Never blocks: the station lives in StationWorker's thread.
+// The main window: the Station, Alignment, Sample and Status boxes in a dock,
+// the plot deck in the middle, the heaters, hold and log docks, the session
+// controller behind File. It wires them to the StationWorker, whose thread
+// holds the station and computes the physics shown: the window never blocks.
+// Parts: main_window_station.cpp (connect), main_window_view.cpp (sessions and
+// views drawn), main_window_hold.cpp, main_window_heaters.cpp, window_actions.cpp (menus).
 #include <QMainWindow>
 #include <QThread>
-#include <QVector>
 #include <memory>
 #include <optional>
 #include <utility>
 
 #include "run_snapshot.hpp"
 #include "station_worker.hpp"
-
-class QCheckBox;
-class QComboBox;
-class QDoubleSpinBox;
-class QFormLayout;
-class QLabel;
-class QLineEdit;
-class QPlainTextEdit;
-class QPushButton;
-class QSpinBox;
-class QMenu;
-class QwtPlot;
-
-namespace ringalign {
-class SimulatedChip;
-}
 
 namespace ringalign::ui {
 
@@ -36,10 +23,10 @@ class ConvergencePlot;
 class HoldCharts;
 class HeaterPanel;
 class AlignmentPanel;
+class LogDock;
 class SamplePanel;
 class SessionController;
 class PlotDeck;
-class PlotNavigator;
 class StationPanel;
 class StatusPanel;
 class StationWorker;
@@ -87,8 +74,8 @@ public:
     QString statusError() const;
     int snapshotsApplied() const { return snapshotsApplied_; }
     // Device traffic received from the worker: batches and the lines in them.
-    int trafficBatches() const { return trafficBatches_; }
-    long trafficLines() const { return trafficLines_; }
+    int trafficBatches() const;
+    long trafficLines() const;
     double lastAbortLatencyMs() const { return lastAbortLatencyMs_; }
     // Points of the simulator's live spectrum during a run (default 2001).
     void setLiveSpectrumPoints(int points) { worker_->setLiveSpectrumPoints(points); }
@@ -132,6 +119,7 @@ protected:
 
 private:
     QWidget* buildControls();
+    void connectStationPanel();  // main_window_station.cpp
     void buildMenus();
     void buildPlotsMenu();
     void buildRunMenus();          // window_actions.cpp: Station and Alignment menus with shortcuts
@@ -149,7 +137,6 @@ private:
     void onRunFinished(const RunOutcome& outcome);
     void onSpectrum(const Spectrum& spectrum, const std::vector<double>& voltagesV);
     void onFailed(const QString& what);
-    void onTraffic(const QStringList& lines);
 
     // Plots from the current codes and read history.
     void resetRunPlots();
@@ -162,8 +149,7 @@ private:
     StationPanel* stationPanel_ = nullptr;  // wafer, ports, profile, Connect, the state line
     AlignmentPanel* alignmentPanel_ = nullptr;  // target, method, Align/Abort/Measure, hold settings
     StatusPanel* statusPanel_ = nullptr;    // stage, reads, result, figures, last error
-    QPlainTextEdit* logPane_ = nullptr;
-    QCheckBox* trafficCheck_ = nullptr;
+    LogDock* logDock_ = nullptr;  // the log pane, device traffic, the log file
     PlotDeck* plots_ = nullptr;  // the four plots, the map's ring choice, the trajectory
 
     QThread workerThread_;
@@ -174,8 +160,6 @@ private:
     std::vector<ReadRecord> shownReads_;  // a shown session's reads, until their phases come
     bool running_ = false;
     int snapshotsApplied_ = 0;
-    int trafficBatches_ = 0;
-    long trafficLines_ = 0;
     double lastAbortLatencyMs_ = -1;
     bool busy_ = false;                // a connect or sweep in flight
     bool measuring_ = false;           // Measure spectrum in flight: Abort stops it

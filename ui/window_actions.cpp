@@ -1,7 +1,11 @@
-// The window's run actions as menu items with keyboard shortcuts (Station and
-// Alignment menus), the log file beside the log pane. Part of MainWindow,
-// kept apart from its layout code.
+// The window's menus: File (the session controller's actions, Quit), the run
+// actions with keyboard shortcuts (Station and Alignment), Plots (reset, Save
+// figures, each plot's own menu), Help; the log file beside the log pane.
+// Part of MainWindow, kept apart from its layout code.
 #include <QAction>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QMessageBox>
 #include <QDateTime>
 #include <QMenu>
 #include <QMenuBar>
@@ -10,9 +14,54 @@
 #include "alignment_panel.hpp"
 #include "log_file.hpp"
 #include "main_window.hpp"
+#include "plot_deck.hpp"
+#include "plot_export.hpp"
+#include "session_controller.hpp"
 #include "station_panel.hpp"
 
 namespace ringalign::ui {
+
+void MainWindow::buildMenus() {
+    QMenu* file = menuBar()->addMenu("&File");
+    sessions_->addFileActions(file);
+    file->addSeparator();
+    QAction* quit = file->addAction("&Quit", this, &QWidget::close);
+    quit->setShortcut(QKeySequence::Quit);
+    buildRunMenus();
+    buildPlotsMenu();
+    QMenu* help = menuBar()->addMenu("&Help");
+    help->addAction("&About RingAlign", this, [this] {
+        QMessageBox::about(this, "About RingAlign",
+                           "RingAlign: automatic resonance alignment of high-order microring filters, "
+                           "after Mak et al., IEEE JQE 2015.");
+    });
+}
+
+void MainWindow::buildPlotsMenu() {
+    QMenu* plots = menuBar()->addMenu("&Plots");
+    plots_->addResetAction(plots);
+    QAction* figuresAction = plots->addAction("Save &figures…", this, [this] {
+        const QString dir = QFileDialog::getExistingDirectory(this, "Save figures (PNG, SVG, PDF of every plot) in");
+        if (!dir.isEmpty()) saveFigures(dir);
+    });
+    figuresAction->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_F));
+    plots->addSeparator();
+    plots_->addPlotMenus(plots);
+}
+
+QStringList MainWindow::saveFigures(const QString& dir) {
+    // Named after the session file when there is one: the figures of run-20261213-071026 stay together.
+    const QString file = sessions_->currentFile();
+    const QString stem = file.isEmpty() ? QString("ringalign") : QFileInfo(file).completeBaseName();
+    try {
+        const QStringList written = ui::saveFigures(plots_->figures(), dir, stem);
+        logLine(QString("Saved %1 figures to %2 (%3-*.png, .svg, .pdf)").arg(written.size()).arg(dir, stem));
+        return written;
+    } catch (const std::exception& e) {
+        showError(QString("cannot save figures: %1").arg(e.what()));
+        return {};
+    }
+}
 
 void MainWindow::buildRunMenus() {
     // Each item clicks its button, so the two can never do different things;

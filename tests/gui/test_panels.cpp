@@ -5,13 +5,17 @@
 // deck draws reads and the trajectory of the chosen ring pair, draws a map
 // only for the pair it shows, and resets every view from its menu; the
 // session controller opens, relabels, saves and exports the shown session,
-// keeps the recent files and refuses what it cannot do with a reason;
+// keeps the recent files and refuses what it cannot do with a reason; the log
+// dock stamps lines and shows device traffic only while asked to;
 // the Station box asks for what its controls say (a die, a random chip, the
 // hardware with a watchdog the board accepts) and keeps it between launches.
 #include <QtTest>
 #include <QLabel>
 #include <QLineEdit>
 #include <QMenu>
+#include <QCheckBox>
+#include <QPlainTextEdit>
+#include <QRegularExpression>
 #include <QDir>
 #include <QFile>
 #include <QStandardPaths>
@@ -23,6 +27,7 @@
 
 #include "alignment_panel.hpp"
 #include "gui_test_support.hpp"
+#include "log_dock.hpp"
 #include "plot_deck.hpp"
 #include "session_controller.hpp"
 #include "plots.hpp"
@@ -328,6 +333,35 @@ private slots:
         cut.close();
         QCOMPARE(SessionController::unfinishedRuns(), QStringList{QFileInfo(cut).absoluteFilePath()});
         cut.remove();
+    }
+
+    void logDockStampsLinesAndShowsTrafficWhenAsked() {
+        LogDock dock;
+        auto* pane = dock.findChild<QPlainTextEdit*>("logPane");
+        auto* check = dock.findChild<QCheckBox*>("trafficCheck");
+        QSignalSpy toggled(&dock, &LogDock::trafficShownChanged);
+        QVERIFY(dock.trafficShown());  // on by default
+        dock.logLine("Align to 1550.600 nm");
+        QVERIFY2(QRegularExpression("^\\d\\d:\\d\\d:\\d\\d\\.\\d{3}  Align to 1550\\.600 nm$").match(pane->toPlainText()).hasMatch(),
+                 qPrintable(pane->toPlainText()));
+        dock.logTraffic({"board > #1 READ", "board < #1 0.5 0.25"});
+        QVERIFY(pane->toPlainText().endsWith("board > #1 READ\nboard < #1 0.5 0.25"));
+        check->click();
+        QCOMPARE(toggled.count(), 1);
+        QCOMPARE(toggled.last().at(0).toBool(), false);
+        const QString before = pane->toPlainText();
+        dock.logTraffic({"laser > :WAV 1550.6"});
+        QCOMPARE(pane->toPlainText(), before);  // hidden, yet counted
+        QCOMPARE(dock.trafficBatches(), 2);
+        QCOMPARE(dock.trafficLines(), 3L);
+        QVERIFY(pane->minimumHeight() >= 8 * QFontMetrics(pane->font()).lineSpacing());
+        QVERIFY(dock.startHeight() > pane->minimumHeight());
+
+        QSettings settings;
+        dock.saveSettings(settings);
+        LogDock again;
+        again.loadSettings(settings);
+        QVERIFY(!again.trafficShown());
     }
 };
 
