@@ -2,8 +2,10 @@
 // of a ring pair and a shown session's ring phases are computed in the
 // worker's thread (its signal comes from there), equal the chip's own, and the
 // window draws them when the ring pair, the target or the heaters change while
-// idle; an answer to an older request is never drawn.
+// idle; an answer to an older request is never drawn. A run's snapshots carry
+// the phases of their own reads only, one per read.
 #include <QMutex>
+#include <QTemporaryDir>
 #include <QThread>
 #include <qwt_text.h>
 #include <cmath>
@@ -130,6 +132,45 @@ private slots:
         QCOMPARE(recorder.last().note, QString("Hardware: design model; phases not observable"));
 
         QMetaObject::invokeMethod(worker, [worker] { worker->deleteLater(); });
+    }
+
+    void eachSnapshotCarriesItsOwnReadsPhases() {
+        QThread thread;
+        auto* worker = new StationWorker;
+        worker->moveToThread(&thread);
+        thread.start();
+        struct Stop {
+            QThread& thread;
+            ~Stop() { thread.quit(); thread.wait(); }
+        } stop{thread};
+        qRegisterMetaType<StationInfo>();
+        qRegisterMetaType<RunSnapshot>();
+        qRegisterMetaType<RunOutcome>();
+        worker->setSnapshotIntervalMs(0);  // a snapshot per read: the most chances to resend old phases
+        QMutex mutex;
+        long reads = 0, phases = 0, mismatched = 0;
+        QObject::connect(worker, &StationWorker::snapshot, worker, [&](const RunSnapshot& s) {
+            QMutexLocker lock(&mutex);
+            reads += static_cast<long>(s.newReads.size());
+            phases += static_cast<long>(s.newPhasesRad.size());
+            if (s.newPhasesRad.size() != s.newReads.size()) ++mismatched;
+        }, Qt::DirectConnection);
+        QSignalSpy connected(worker, &StationWorker::connected);
+        QSignalSpy finished(worker, &StationWorker::runFinished);
+        QMetaObject::invokeMethod(worker, [worker] { worker->connectSimulator("C", 0, 0); });
+        QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 1, 20000);
+        QTemporaryDir dir;
+        const QString session = dir.filePath("run.json");
+        QMetaObject::invokeMethod(worker, [worker, session] { worker->align(1550.6, "fast", session); });
+        QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 60000);
+        QMutexLocker lock(&mutex);
+        QVERIFY(reads > 50);
+        QCOMPARE(phases, reads);
+        QCOMPARE(mismatched, 0L);
+        QMetaObject::invokeMethod(worker, [worker] {
+            worker->disconnectStation();
+            worker->deleteLater();
+        });
     }
 
     void windowDrawsTheWorkersMapWhenIdle() {
