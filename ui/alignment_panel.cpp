@@ -9,15 +9,9 @@
 #include <QSettings>
 #include <algorithm>
 
-namespace ringalign::ui {
+#include "named_button.hpp"
 
-namespace {
-QPushButton* namedButton(const QString& text, const QString& name, QWidget* parent) {
-    auto* button = new QPushButton(text, parent);
-    button->setObjectName(name);
-    return button;
-}
-}  // namespace
+namespace ringalign::ui {
 
 AlignmentPanel::AlignmentPanel(QWidget* parent) : QGroupBox("Alignment", parent) {
     setObjectName("alignmentPanel");

@@ -14,6 +14,7 @@
 #include <algorithm>
 
 #include "hardware_station.hpp"
+#include "named_button.hpp"
 #include "profile_picker.hpp"
 #include "transport.hpp"
 #include "wafer_map.hpp"
@@ -23,12 +24,6 @@ namespace ringalign::ui {
 namespace {
 constexpr double kDefaultDacFullScaleV = 3.0;  // the board's MAX509 at its 3 V reference (PROTOCOL.md)
 constexpr int kWatchdogMinMs = 50, kWatchdogMaxMs = 600000;  // what the board's WDOG accepts (0: off)
-
-QPushButton* makeButton(const QString& text, const QString& name, QWidget* parent) {
-    auto* button = new QPushButton(text, parent);
-    button->setObjectName(name);
-    return button;
-}
 }  // namespace
 
 StationPanel::StationPanel(QWidget* parent) : QGroupBox("Station", parent) {
@@ -60,8 +55,8 @@ StationPanel::StationPanel(QWidget* parent) : QGroupBox("Station", parent) {
             [this](const QString& path) { emit log(QString("Saved station profile to %1").arg(path)); });
 
     auto* connectRow = new QHBoxLayout;
-    connectButton_ = makeButton("Connect", "connectButton", this);
-    disconnectButton_ = makeButton("Disconnect", "disconnectButton", this);
+    connectButton_ = namedButton("Connect", "connectButton", this);
+    disconnectButton_ = namedButton("Disconnect", "disconnectButton", this);
     connectRow->addWidget(connectButton_);
     connectRow->addWidget(disconnectButton_);
     layout->addLayout(connectRow);
@@ -92,7 +87,7 @@ QWidget* StationPanel::buildSimulatorTab() {
     seedSpin_->setRange(1, 999999);
     seedSpin_->setValue(1234);
     seedSpin_->setToolTip("Seed of a randomly made chip (reproducible)");
-    auto* randomButton = makeButton("Random chip", "randomChipButton", simTab);
+    auto* randomButton = namedButton("Random chip", "randomChipButton", simTab);
     randomButton->setToolTip("Connect to a random chip of the paper's design made from the seed");
     randomRow->addWidget(seedSpin_, 1);
     randomRow->addWidget(randomButton);
