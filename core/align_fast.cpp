@@ -134,7 +134,10 @@ void FastRun::finish() {
     codes_ = obj_.codes();
     result_.codes = codes_;
     result_.finalReading = currentReading(true);
-    if (power_) result_.fullScalePhaseRad = slopeRad_;  // kept as the run's calibration
+    if (power_) {  // kept as the run's calibration
+        result_.fullScalePhaseRad = slopeRad_;
+        result_.fullScalePhaseBasis = slopeBasis_;
+    }
 }
 
 }  // namespace fast_detail

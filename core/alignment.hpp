@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration.hpp"
 #include "filter_design.hpp"
 #include "objective.hpp"
 
@@ -236,6 +237,8 @@ struct AlignmentResult {
     // The phase each heater adds to its own ring at the top code, as the method
     // estimated it on the way in (fast under the heater power law); empty: none.
     std::vector<double> fullScalePhaseRad;
+    // How each was known; empty with fullScalePhaseRad.
+    std::vector<V2piBasis> fullScalePhaseBasis;
 };
 
 // Runs the chosen method. Throws DeviceError on a fault; on abort returns with

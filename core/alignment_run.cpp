@@ -138,6 +138,7 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
             // what the method learnt of the heaters, in volts (the crosstalk it did not measure)
             run.calibration = Calibration::fromFullScalePhase(run.result.fullScalePhaseRad,
                                                               station.voltageForCode(station.codeMax()));
+            run.calibration.v2piBasis = run.result.fullScalePhaseBasis;
             run.calibration.reads = run.result.reads;
         }
         if (run.result.aborted) {

@@ -57,8 +57,23 @@ Eigen::MatrixXd matrixFrom(const json& v, int n, const std::string& field, const
 
 }  // namespace
 
+const char* v2piBasisName(V2piBasis basis) {
+    switch (basis) {
+        case V2piBasis::AtBound: return "at_bound";
+        case V2piBasis::Borrowed: return "borrowed";
+        case V2piBasis::Measured: break;
+    }
+    return "measured";
+}
+
 json Calibration::toJson() const {
+    json basis = nullptr;
+    if (!v2piBasis.empty()) {
+        basis = json::array();
+        for (V2piBasis b : v2piBasis) basis.push_back(v2piBasisName(b));
+    }
     return {{"v2pi_v", v2piV},
+            {"v2pi_basis", basis},
             {"v2pi_uncertainty_v", v2piUncertaintyV.empty() ? json(nullptr) : json(v2piUncertaintyV)},
             {"crosstalk", matrixJson(crosstalk)},
             {"crosstalk_uncertainty", matrixJson(crosstalkUncertainty)},
@@ -81,6 +96,22 @@ Calibration calibrationFromJson(const json& k, const std::string& origin, double
     for (double v : c.v2piV)
         if (!(v > 0 && std::isfinite(v))) throw InputError(origin + ": field 'v2pi_v' entries must be positive volts");
     const int n = c.ringCount();
+    if (k.contains("v2pi_basis") && !k["v2pi_basis"].is_null()) {
+        const json& b = k["v2pi_basis"];
+        if (!b.is_array() || static_cast<int>(b.size()) != n)
+            throw InputError(origin + ": field 'v2pi_basis' must be an array with one entry per ring");
+        for (const json& e : b) {
+            const std::string name = e.is_string() ? e.get<std::string>() : "";
+            bool known = false;
+            for (V2piBasis v : {V2piBasis::Measured, V2piBasis::AtBound, V2piBasis::Borrowed})
+                if (name == v2piBasisName(v)) {
+                    c.v2piBasis.push_back(v);
+                    known = true;
+                }
+            if (!known)
+                throw InputError(origin + ": field 'v2pi_basis' entries must be measured, at_bound or borrowed");
+        }
+    }
     if (k.contains("v2pi_uncertainty_v") && !k["v2pi_uncertainty_v"].is_null()) {
         c.v2piUncertaintyV = numbers(k, "v2pi_uncertainty_v", origin);
         if (static_cast<int>(c.v2piUncertaintyV.size()) != n)

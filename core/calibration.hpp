@@ -18,8 +18,16 @@
 
 namespace ringalign {
 
+// How one heater's v2pi was known. AtBound: the fit's best lay at an end of
+// the range it searched, so the readings did not pin it (the truth can lie
+// either side); Borrowed: no reading of that heater told, the other heaters'
+// value stands in (heaters are nominally alike).
+enum class V2piBasis { Measured, AtBound, Borrowed };
+const char* v2piBasisName(V2piBasis basis);  // "measured", "at_bound", "borrowed"
+
 struct Calibration {
     std::vector<double> v2piV;             // N, volts
+    std::vector<V2piBasis> v2piBasis;      // N; empty: every one measured
     std::vector<double> v2piUncertaintyV;  // N, 1 sigma; empty: not known
     Eigen::MatrixXd crosstalk;             // N x N; 0 x 0: not measured (JSON null)
     Eigen::MatrixXd crosstalkUncertainty;  // N x N, 1 sigma; 0 x 0: not known
@@ -34,7 +42,7 @@ struct Calibration {
     std::vector<double> fullScalePhaseRad(double fullScaleV) const;
     static Calibration fromFullScalePhase(const std::vector<double>& fullScalePhaseRad, double fullScaleV);
 
-    // {"v2pi_v", "crosstalk", "v2pi_uncertainty_v", "crosstalk_uncertainty", "reads"};
+    // {"v2pi_v", "v2pi_basis", "crosstalk", "v2pi_uncertainty_v", "crosstalk_uncertainty", "reads"};
     // what is not known is null.
     nlohmann::json toJson() const;
 };

@@ -45,7 +45,7 @@ double FastRun::dropStep(int ring, bool wide) {
     if (measureSlope) {
         const SlopedInverseSinusoid sloped = fitInverseSinusoidAndSlope(
             samples.drive, drop, opt_.heater.minFullScalePhaseRad, opt_.heater.maxFullScalePhaseRad);
-        if (sloped.fit.ok) slopeRad_[ring] = sloped.slopeRad;
+        if (sloped.fit.ok) setFittedSlope(ring, sloped.slopeRad);
         fit = sloped.fit;
     } else {
         fit = fitInverseSinusoid(theta, drop);

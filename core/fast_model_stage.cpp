@@ -153,7 +153,7 @@ int FastRun::sweptSlopes() {
         const SlopedSinusoidRatio fit = fitSinusoidRatioAndSlope(driveOf, thru, opt_.heater.minFullScalePhaseRad,
                                                                  opt_.heater.maxFullScalePhaseRad);
         if (!fit.ratio.ok) continue;
-        slopeRad_[i] = fit.slopeRad;
+        setFittedSlope(i, fit.slopeRad);
         ++found;
     }
     return found;

@@ -19,6 +19,7 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
     // Linear law: the settings span one period. Power law: unknown until
     // the through pass (or the first drop cycle) has measured it.
     slopeRad_.assign(rings_, power_ ? 0.0 : kTwoPi);
+    slopeBasis_.assign(rings_, power_ ? V2piBasis::Borrowed : V2piBasis::Measured);
     halfWidthRad_.assign(rings_, 0.0);
     throughSign_.assign(rings_, 1.0);
     crosstalkEstimate_ = options.through.neighbourCrosstalkGuess;
@@ -184,6 +185,15 @@ std::vector<double> FastRun::probeSettings(const std::vector<double>& centre, co
 
 // A ring whose through fit failed borrows the other rings' slope (the
 // heaters are nominally alike), else the middle of the search range.
+void FastRun::setFittedSlope(int ring, double slopeRad) {
+    slopeRad_[ring] = slopeRad;
+    // the search's own resolution is far finer than this
+    const double tolerance = 1e-4 * slopeRad;
+    const bool atBound = slopeRad <= opt_.heater.minFullScalePhaseRad + tolerance ||
+                         slopeRad >= opt_.heater.maxFullScalePhaseRad - tolerance;
+    slopeBasis_[ring] = atBound ? V2piBasis::AtBound : V2piBasis::Measured;
+}
+
 double FastRun::fallbackSlope() const {
     std::vector<double> known;
     for (double s : slopeRad_)

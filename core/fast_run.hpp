@@ -58,7 +58,10 @@ public:
     const std::vector<double>& codes() const { return codes_; }
     const std::vector<double>& slopesRad() const { return slopeRad_; }
     // Heater slopes known beforehand (the pass measures them), for a stage run alone.
-    void setSlopesRad(std::vector<double> slopes) { slopeRad_ = std::move(slopes); }
+    void setSlopesRad(std::vector<double> slopes) {
+        slopeRad_ = std::move(slopes);
+        slopeBasis_.assign(slopeRad_.size(), V2piBasis::Measured);
+    }
     bool powerLaw() const { return power_; }
     // Applies settings; the next currentReading() reads them.
     void applyCodes(const std::vector<double>& codes);
@@ -140,6 +143,8 @@ private:
     std::vector<double> probeSettings(const std::vector<double>& centre, const Eigen::VectorXd& offset) const;
     // A ring whose slope is unknown borrows the others' (the heaters are nominally alike).
     double fallbackSlope() const;
+    // A slope fitted within the heater's search range: a bound when the fit's best lies at its end.
+    void setFittedSlope(int ring, double slopeRad);
 
     // through pass
     void throughStep(int ring);
@@ -194,6 +199,7 @@ private:
     bool integer_;
     bool power_ = false;
     std::vector<double> slopeRad_;  // phase per unit drive, per ring
+    std::vector<V2piBasis> slopeBasis_;  // how each was known
     std::vector<double> throughSign_;  // per ring: +1 its resonance is a through dip, -1 a bump
     double fineSetting_ = 0;           // fineFeature's result
     double sweptNeighbourSetting_ = 0; // the ring before's setting during the last sweep segment

@@ -19,8 +19,11 @@ void FastRun::throughPass() {
     }
     if (integer_) {  // rings whose dip showed no alias borrow the others' slope
         const double slope = fallbackSlope();
-        for (double& k : slopeRad_)
-            if (!(k > 0)) k = slope;
+        for (int ring = 0; ring < rings_; ++ring)
+            if (!(slopeRad_[ring] > 0)) {
+                slopeRad_[ring] = slope;
+                slopeBasis_[ring] = V2piBasis::Borrowed;
+            }
     }
     // The pass ends where the through minima are. When a later ring's
     // minimum was not its resonance, the drop there is buried although
@@ -54,7 +57,12 @@ void FastRun::throughStep(int ring) {
         const SlopedSinusoidRatio sloped = fitSinusoidRatioAndSlope(
             samples.drive, thruOf(samples), opt_.heater.minFullScalePhaseRad, opt_.heater.maxFullScalePhaseRad);
         fit = sloped.ratio;
-        slopeRad_[ring] = sloped.ratio.ok ? sloped.slopeRad : fallbackSlope();
+        if (sloped.ratio.ok) {
+            setFittedSlope(ring, sloped.slopeRad);
+        } else {
+            slopeRad_[ring] = fallbackSlope();
+            slopeBasis_[ring] = V2piBasis::Borrowed;
+        }
     }
     double setting;
     if (fit.ok) {
@@ -195,7 +203,10 @@ void FastRun::throughDipStep(int ring) {
         double spacing = std::numeric_limits<double>::infinity();
         for (size_t k = 1; k < dipDrive.size(); ++k) spacing = std::min(spacing, dipDrive[k] - dipDrive[k - 1]);
         const double slope = kTwoPi / spacing;
-        if (slope >= opt_.heater.minFullScalePhaseRad && slope <= opt_.heater.maxFullScalePhaseRad) slopeRad_[ring] = slope;
+        if (slope >= opt_.heater.minFullScalePhaseRad && slope <= opt_.heater.maxFullScalePhaseRad) {
+            slopeRad_[ring] = slope;  // two of its resonances a period apart
+            slopeBasis_[ring] = V2piBasis::Measured;
+        }
     }
     // the dip nearest home
     double chosen = coarse.code[reference];

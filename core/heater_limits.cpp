@@ -6,12 +6,27 @@
 namespace ringalign {
 
 std::string HeaterLimit::message() const {
-    char text[256];
+    // figures with the calibration's uncertainty, or approximate (fast's estimate on the way in)
+    char fraction[64], volts[64];
+    if (fullFsrUncertaintyV >= 0) {
+        // the fraction is (limit / v2pi)^2: its relative error twice the v2pi's
+        std::snprintf(fraction, sizeof fraction, "%.0f \u00b1 %.0f %%", 100.0 * fsrFractionLeft,
+                      200.0 * fsrFractionLeft * fullFsrUncertaintyV / fullFsrV);
+        std::snprintf(volts, sizeof volts, "%.2f \u00b1 %.2f V", fullFsrV, fullFsrUncertaintyV);
+    } else {
+        std::snprintf(fraction, sizeof fraction, "about %.0f %%", 100.0 * fsrFractionLeft);
+        std::snprintf(volts, sizeof volts, "about %.2f V", fullFsrV);
+    }
+    const char* why = "";
+    if (basis == V2piBasis::AtBound)
+        why = " (uncertain: the run's estimate of this heater's efficiency lay at the end of the range it searched)";
+    if (basis == V2piBasis::Borrowed)
+        why = " (uncertain: this heater's efficiency was not measured, the other heaters' stands in)";
+    char text[400];
     std::snprintf(text, sizeof text,
                   "ring %d: its resonance lies beyond the %.2f V limit (%s); within the limit its heater reaches "
-                  "%.0f %% of an FSR, a whole FSR needs %.2f V",
-                  ring + 1, limitV, atLimit ? "left at the limit" : "left at 0 V, just past it", 100.0 * fsrFractionLeft,
-                  fullFsrV);
+                  "%s of an FSR, a whole FSR needs %s%s",
+                  ring + 1, limitV, atLimit ? "left at the limit" : "left at 0 V, just past it", fraction, volts, why);
     return text;
 }
 
@@ -20,7 +35,9 @@ nlohmann::json HeaterLimit::toJson() const {
             {"limit_v", limitV},
             {"fsr_fraction_left", fsrFractionLeft},
             {"full_fsr_v", fullFsrV},
-            {"at", atLimit ? "limit" : "zero"}};
+            {"full_fsr_uncertainty_v", fullFsrUncertaintyV >= 0 ? nlohmann::json(fullFsrUncertaintyV) : nlohmann::json(nullptr)},
+            {"at", atLimit ? "limit" : "zero"},
+            {"v2pi_basis", v2piBasisName(basis)}};
 }
 
 std::vector<HeaterLimit> heaterLimits(const HeaterLimitInputs& in) {
@@ -46,6 +63,8 @@ std::vector<HeaterLimit> heaterLimits(const HeaterLimitInputs& in) {
         l.fsrFractionLeft = fraction;
         l.fullFsrV = v2piV[i];
         l.atLimit = atLimit;
+        if (i < in.calibration.v2piBasis.size()) l.basis = in.calibration.v2piBasis[i];
+        if (i < in.calibration.v2piUncertaintyV.size()) l.fullFsrUncertaintyV = in.calibration.v2piUncertaintyV[i];
         out.push_back(l);
     }
     return out;

@@ -18,10 +18,14 @@ struct HeaterLimit {
     double limitV = 0;          // the configured limit
     double fsrFractionLeft = 0; // of one FSR the ring's own heater reaches within the limit
     double fullFsrV = 0;        // the voltage its heater needs for one whole FSR (its v2pi)
+    double fullFsrUncertaintyV = -1;  // 1 sigma, from a measured calibration; < 0: not known
     bool atLimit = true;        // the run left it at the limit (false: at 0 V, its resonance just below)
+    // How its v2pi was known: a bound or borrowed value makes the figures a bound or an estimate.
+    V2piBasis basis = V2piBasis::Measured;
 
     std::string message() const;  // "ring 3: its resonance lies beyond the 2.00 V limit, ..."
-    nlohmann::json toJson() const;  // ring (1-based, as messages name it), limit_v, fsr_fraction_left, full_fsr_v, at
+    // ring (1-based, as messages name it), limit_v, fsr_fraction_left, full_fsr_v, at, v2pi_basis
+    nlohmann::json toJson() const;
 };
 
 struct HeaterLimitInputs {

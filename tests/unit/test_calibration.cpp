@@ -46,8 +46,11 @@ TEST(Calibration, JsonRoundTripAndUnknownCrosstalkIsNull) {
     c.crosstalk(0, 1) = 0.3;
     c.crosstalkUncertainty = Eigen::MatrixXd::Constant(2, 2, 0.004);
     c.reads = 120;
+    c.v2piBasis = {V2piBasis::Measured, V2piBasis::Borrowed};
     const Calibration back = calibrationFromJson(c.toJson(), "test");
     EXPECT_EQ(back.v2piV, c.v2piV);
+    EXPECT_EQ(back.v2piBasis, c.v2piBasis);
+    EXPECT_EQ(c.toJson()["v2pi_basis"][1], "borrowed");
     EXPECT_EQ(back.v2piUncertaintyV, c.v2piUncertaintyV);
     EXPECT_DOUBLE_EQ(back.crosstalk(0, 1), 0.3);
     EXPECT_EQ(back.reads, 120);
@@ -58,6 +61,8 @@ TEST(Calibration, JsonRoundTripAndUnknownCrosstalkIsNull) {
     const nlohmann::json j = slopesOnly.toJson();
     EXPECT_TRUE(j["crosstalk"].is_null());
     EXPECT_TRUE(j["v2pi_uncertainty_v"].is_null());
+    EXPECT_TRUE(j["v2pi_basis"].is_null());  // not said: every one measured
+    EXPECT_TRUE(calibrationFromJson(j, "test").v2piBasis.empty());
     EXPECT_FALSE(calibrationFromJson(j, "test").hasCrosstalk());
     // an older hold session's slopes, with the station's full-scale voltage
     const Calibration old = calibrationFromJson({{"full_scale_phase_rad", {4 * M_PI}}}, "old", 3.0);
@@ -72,6 +77,13 @@ TEST(Calibration, BadJsonNamesTheField) {
         EXPECT_NE(std::string(e.what()).find("v2pi_v"), std::string::npos);
     }
     EXPECT_THROW(calibrationFromJson({{"v2pi_v", {2.0, 2.0}}, {"crosstalk", {{1.0, 0.2}}}}, "s"), InputError);
+    try {
+        calibrationFromJson({{"v2pi_v", {2.0, 2.0}}, {"v2pi_basis", {"measured", "guessed"}}}, "session.json");
+        FAIL() << "accepted an unknown basis";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("v2pi_basis"), std::string::npos);
+    }
+    EXPECT_THROW(calibrationFromJson({{"v2pi_v", {2.0, 2.0}}, {"v2pi_basis", {"measured"}}}, "s"), InputError);
 }
 
 TEST(Calibration, ChipsWithoutCrosstalk) {

@@ -51,6 +51,32 @@ TEST(HeaterLimits, NamesTheRingsPressedAgainstALimitThatLeavesLessThanAnFsr) {
     EXPECT_NE(limits[0].message().find("2.00 V limit"), std::string::npos);
 }
 
+TEST(HeaterLimits, AnEfficiencyThatWasNotPinnedMakesTheFiguresApproximate) {
+    HeaterLimitInputs in = threeRings({170, 170, 170});
+    in.calibration.v2piBasis = {V2piBasis::Measured, V2piBasis::AtBound, V2piBasis::Borrowed};
+    const std::vector<HeaterLimit> limits = heaterLimits(in);
+    ASSERT_EQ(limits.size(), 3u);
+    EXPECT_EQ(limits[0].basis, V2piBasis::Measured);
+    // an estimate without an uncertainty (fast's, on the way in) is approximate, whatever its basis
+    EXPECT_NE(limits[0].message().find("about 53 % of an FSR"), std::string::npos) << limits[0].message();
+    EXPECT_TRUE(limits[0].toJson()["full_fsr_uncertainty_v"].is_null());
+    EXPECT_EQ(limits[0].toJson()["v2pi_basis"], "measured");
+    EXPECT_EQ(limits[1].toJson()["v2pi_basis"], "at_bound");
+    EXPECT_NE(limits[1].message().find("about 53 % of an FSR"), std::string::npos) << limits[1].message();
+    EXPECT_NE(limits[1].message().find("end of the range it searched"), std::string::npos);
+    EXPECT_EQ(limits[2].toJson()["v2pi_basis"], "borrowed");
+    EXPECT_NE(limits[2].message().find("not measured"), std::string::npos) << limits[2].message();
+
+    // a measured calibration's uncertainty goes with the figures: the fraction (limit / v2pi)^2
+    // has twice the v2pi's relative error (0.1 / 2.74 V: 3.7 %, of 53 %: 4 points)
+    in.calibration.v2piUncertaintyV.assign(3, 0.1);
+    const HeaterLimit measured = heaterLimits(in).front();
+    EXPECT_NEAR(measured.fullFsrUncertaintyV, 0.1, 1e-12);
+    EXPECT_NE(measured.message().find("53 \u00b1 4 % of an FSR"), std::string::npos) << measured.message();
+    EXPECT_NE(measured.message().find("2.74 \u00b1 0.10 V"), std::string::npos) << measured.message();
+    EXPECT_DOUBLE_EQ(measured.toJson()["full_fsr_uncertainty_v"].get<double>(), 0.1);
+}
+
 TEST(HeaterLimits, NoneWhenTheLimitLeavesAWholeFsrOrNothingIsKnown) {
     // at 2.9 V (top code 246) the heaters reach (2.9 / 3)^2 * 1.2 = 1.12 FSR: pressed at either
     // end, their resonance is still within reach
@@ -81,6 +107,10 @@ TEST(HeaterLimits, AlignmentUnderALowLimitSaysWhichRingAndTheVoltageItNeeds) {
         EXPECT_LT(l.fsrFractionLeft, 1.0);
         EXPECT_GT(l.fsrFractionLeft, trueFraction / 1.6) << "ring " << i + 1;
         EXPECT_GT(l.fullFsrV, 2.0);
+        // what the run knew of this heater is said with the figure (the session keeps it too)
+        ASSERT_EQ(run.calibration.v2piBasis.size(), spec.v2piV.size());
+        EXPECT_EQ(l.basis, run.calibration.v2piBasis[i]);
+        EXPECT_EQ(l.toJson()["v2pi_basis"], v2piBasisName(l.basis));
         // and its resonance, with the others where the run left them, is out of reach
         std::vector<double> codes = run.result.codes;
         bool reachable = false;
