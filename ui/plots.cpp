@@ -417,6 +417,8 @@ ConvergencePlot::ConvergencePlot(QWidget* parent) : QwtPlot(parent) {
     setObjectName("convergencePlot");
     styleCommon(this, "Convergence");
     setAxisTitle(xBottom, axisText("Read number"));
+    // a narrow plot: few enough labels that three-digit read counts do not run together
+    setAxisMaxMajor(xBottom, 4);
     // Brute sweeps make every reading swing; the best reading so far shows the progress.
     drop_ = makeCurve(this, "Drop reading", QColor(31, 119, 180, 90), 1.0);
     bestDrop_ = makeCurve(this, "Best drop so far", kDropColor, 2.0);
