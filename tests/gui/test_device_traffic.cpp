@@ -1,6 +1,7 @@
 // On the emulated station: the log pane lists what the devices said, and a
 // heater limit typed into the hardware panel holds on the board for a whole
-// run and is the limit the heater plot draws.
+// run, is the limit the heater plot draws, and is named as the reason when
+// the run cannot align under it.
 #include <QCheckBox>
 #include <QElapsedTimer>
 #include <QPlainTextEdit>
@@ -118,6 +119,14 @@ private slots:
               "limit code %d; result '%s'",
               finished.first().first().toBool() ? "aligned" : "not aligned", emulator.boardRequests(), highestApplied,
               requests, highestLogged, limitCode, qPrintable(labelText(window, "resultLabel")));
+        // Under 1 V each heater reaches a small part of an FSR (its v2pi is about 2.6 V): the run
+        // cannot align, and the log and the result say which ring the limit keeps from resonance.
+        QVERIFY(!finished.first().first().toBool());
+        static const QRegularExpression named(
+            "Not aligned: ring \\d+: its resonance lies beyond the [01]\\.\\d\\d V limit .*a whole FSR needs");
+        QVERIFY2(log.contains(named), qPrintable(log.right(600)));
+        QVERIFY2(labelText(window, "resultLabel").contains(QRegularExpression("[01]\\.\\d\\d V limit \\(ring \\d+ needs")),
+                 qPrintable(labelText(window, "resultLabel")));
         QVERIFY(highestApplied > 0);  // the run did drive the heaters
         QVERIFY(highestApplied <= limitCode);
         QVERIFY(requests > 10);
