@@ -9,6 +9,7 @@
 #include "chip_station.hpp"
 #include "error.hpp"
 #include "session.hpp"
+#include "session_result.hpp"
 #include "session_station.hpp"
 
 namespace ringalign {
@@ -225,12 +226,8 @@ SessionSettings sessionSettings(const std::string& sessionPath, int ringCount, d
     SessionSettings out;
     out.targetNm = s.targetNm;
     const json& r = s.result;
-    if (r.is_object() && r.contains("codes") && r["codes"].is_array()) {
-        for (const json& c : r["codes"]) {
-            if (!c.is_number()) throw InputError(sessionPath + ": result field 'codes' must hold numbers");
-            out.codes.push_back(c.get<double>());
-        }
-    } else if (!s.reads.empty()) {
+    out.codes = sessionResultFromJson(r, sessionPath).codes;
+    if (out.codes.empty() && !s.reads.empty()) {
         out.codes = s.reads.back().codes;  // a journal cut off: where the run last was
     }
     if (out.codes.empty()) throw InputError(sessionPath + ": holds no heater codes");
