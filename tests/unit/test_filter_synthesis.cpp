@@ -194,7 +194,9 @@ TEST(RandomDesign, DrawsMetSpecsWithinTheRanges) {
         const bool smallRipple = s.response == ResponseShape::Butterworth || s.rippleDb <= ranges.flatRippleDb;
         EXPECT_EQ(d.flat, smallRipple && alignedDropCurvatures(d.design).back() < 0) << seed;
         // the synthesis keeps a Butterworth design's centre a strict maximum
-        if (s.response == ResponseShape::Butterworth) EXPECT_TRUE(d.flat) << seed;
+        if (s.response == ResponseShape::Butterworth) {
+            EXPECT_TRUE(d.flat) << seed;
+        }
         flat += d.flat;
         // its own spectrum meets what was asked
         const PassbandMetrics m = designFigures(d.design);
