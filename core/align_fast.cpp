@@ -36,6 +36,7 @@ void FastRun::run(const std::vector<double>& startCodes) {
 
 void FastRun::attempt(const std::vector<double>& startCodes, double homeDriveFraction) {
     attemptBestCodes_.clear();
+    lastFineRing_ = -1;
     observations_.clear();
     haveJointHessian_ = false;
     flatPassband_ = false;

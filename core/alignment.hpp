@@ -66,6 +66,20 @@ struct FastOptions {
         // heater shifts the ring before it by about this times the same
         // drive, so the pass's sweeps take that ring's heater back as much.
         double neighbourCrosstalkGuess = 0.03;
+        // Integer codes: before each ring's coarse sweep, the crosstalk of its
+        // heater onto the ring before is measured (that ring's through dip
+        // located by the exact ratio fit with this ring's heater at two
+        // drives a period apart) and compensated instead of the guess.
+        bool measureNeighbourCrosstalk = true;
+        // Integer codes: a ring whose coarse feature is less than twice as
+        // deep as the through step one code of the ring before makes is
+        // swept again with each segment read at the ring before's whole
+        // codes either side of its compensation, interpolated between them
+        // (a narrow chain's through moves more for a code of the ring before
+        // than for the swept ring's own resonance). Off: with the crosstalk
+        // measured it gains 2 points of success on random chips but costs
+        // paper5 12 % more reads (docs/fast-method.md#where-the-pass-fails-on-hardware).
+        bool interpolateNeighbour = false;
         // Coarse minima at least this fraction as deep as the deepest are the
         // same resonance one period apart (their spacing gives the slope).
         double aliasDepthFraction = 0.9;
@@ -239,6 +253,11 @@ struct AlignmentResult {
     std::vector<double> fullScalePhaseRad;
     // How each was known; empty with fullScalePhaseRad.
     std::vector<V2piBasis> fullScalePhaseBasis;
+    // fast on integer codes, per ring k >= 1: the crosstalk of heater k onto
+    // ring k-1 the through pass measured, as ring k-1's drive per heater k's
+    // drive (FastOptions::ThroughPass::measureNeighbourCrosstalk); NaN: not
+    // measured. Empty: none measured.
+    std::vector<double> neighbourCrosstalk;
 };
 
 // Runs the chosen method. Throws DeviceError on a fault; on abort returns with

@@ -2,6 +2,8 @@
 // choosing and applying a setting, the heater law (docs/fast-method.md).
 #include "fast_run.hpp"
 
+#include <limits>
+
 #include "filter_response.hpp"
 
 namespace ringalign::fast_detail {
@@ -23,6 +25,7 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
     halfWidthRad_.assign(rings_, 0.0);
     throughSign_.assign(rings_, 1.0);
     crosstalkEstimate_ = options.through.neighbourCrosstalkGuess;
+    measuredCrosstalk_.assign(rings_, std::numeric_limits<double>::quiet_NaN());
     codes_ = obj_.codes();
     if (options.model.design) {
         model_.emplace(*options.model.design);

@@ -3,6 +3,7 @@
 // stage is a member defined in its own file, so a reader finds it alone and a
 // test can run it alone on any Objective:
 //   through pass   core/fast_through_pass.cpp   throughPass()
+//                  core/fast_neighbour.cpp      the ring before: its crosstalk, compensation
 //   drop cycles    core/fast_drop_cycles.cpp    dropCycles()
 //   joint step     core/fast_joint_step.cpp     jointStage()
 //   grid polish    core/fast_polish.cpp         polish()
@@ -87,6 +88,8 @@ private:
         std::vector<double> dipDrive;  // the ring's resonance and its aliases, in drive
         int reference = -1;            // the coarse sample taken as the resonance
         bool split = false;            // a dip of some depth that is no alias (ThroughPass::splitDepthFraction)
+        double referenceDepth = 0;     // the reference's depth below the background
+        int backgroundSample = -1;     // the coarse sample nearest the background level
     };
 
     void attempt(const std::vector<double>& startCodes, double homeDriveFraction);
@@ -150,10 +153,28 @@ private:
     void throughStep(int ring);
     void throughDipStep(int ring);
     Samples fineFeature(int ring, double centreDrive, int top);
+    // The setting of the ring before the swept one that keeps it tuned while
+    // the swept ring is at `setting` (rounded on integer codes), and its drive between codes.
     double compensatedNeighbour(double setting) const;
-    CoarseDips coarseDips(int ring, int top);
+    double compensatedNeighbourDrive(double setting) const;
+    // A sweep segment read at the ring before's codes either side of its
+    // compensation and interpolated between them (ThroughPass::interpolateNeighbour).
+    Samples interpolatedSegment(int ring, int code, int end, int step);
+    // interpolate: the ring before interpolated between codes (interpolatedSegment)
+    CoarseDips coarseDips(int ring, int top, bool interpolate);
+    // The largest through change one code of the ring before makes, ring `ring` at ringCode.
+    double neighbourCodeStep(int ring, double ringCode);
     // Readings of ring `ring` at `count` settings evenly in drive over [fromDrive, toDrive].
-    Samples sweepDrive(int ring, double fromDrive, double toDrive, int count, int top);
+    Samples sweepDrive(int ring, double fromDrive, double toDrive, int count, int top, bool interpolate = false);
+    // core/fast_neighbour.cpp: the crosstalk of ring `ring`'s heater onto the
+    // ring before it, measured before `ring`'s sweep (ThroughPass::measureNeighbourCrosstalk);
+    // sets crosstalkEstimate_; returns the ring before's tuned drive between codes (NaN: none).
+    double measureBeforeCrosstalk(int ring);
+    // Its two sweeps a period of `ring` apart (core/fast_neighbour.cpp); NaN: no feature found.
+    double crosstalkOverPeriod(int ring, double reference, double halfWidthRad, double pair);
+    // The drive of ring `ring`'s through feature in a sweep along it, by the
+    // exact ratio fit (NaN when the fit fails or the feature is not inside the sweep).
+    double featureDriveByFit(int ring, const Samples& samples, double* halfWidthRad = nullptr) const;
     // drop cycles: one ring; returns how far it moved (codes or phase)
     double dropStep(int ring, bool wide);
     // joint step
@@ -206,7 +227,15 @@ private:
     // neighbour heater crosstalk, as a ring's drive per neighbour's drive
     // (ThroughPass::neighbourCrosstalkGuess)
     double crosstalkEstimate_ = 0;
+    // per ring: the crosstalk of its heater onto the ring before, as measured
+    // (NaN until then; kept across attempts)
+    std::vector<double> measuredCrosstalk_;
+    bool interpolating_ = false;  // this ring's sweeps interpolate the ring before
+    Samples lastFine_;            // the last fine sweep (the ring's feature, fineFeature)
+    int lastFineRing_ = -1;
     struct PassStart {  // the swept ring's and the ring before it's drive as its step began
+        // neighbourDrive: where the ring before is tuned with the swept ring at
+        // ringDrive (its fitted feature between codes when measured)
         double ringDrive = 0, neighbourDrive = 0, neighbourTopDrive = 1;
     } passStart_;
     // Each ring's half-width at half drop as its last drop fit measured it
@@ -243,6 +272,14 @@ double upperMedian(std::vector<double> values);
 // less than half its period on the side of its mid-level where its narrow
 // extremum lies. `drive` increasing.
 double throughFeatureSign(const std::vector<double>& drive, const std::vector<double>& thru);
+// The drive of a through feature (a dip for sign +1, a bump for -1) in a
+// sweep along one ring, by the exact ratio-of-sinusoids fit in phase
+// slopeRad * drive: between the sweep's settings. NaN when the fit fails, does
+// not follow the readings, or puts the feature outside the sweep's inner settings.
+// `drive` increasing.
+// halfWidthRad (optional): the fitted feature's half-width at half depth.
+double throughFeatureDrive(const std::vector<double>& drive, const std::vector<double>& thru, double slopeRad,
+                           double sign, double* halfWidthRad = nullptr);
 // The vertex of the parabola through three points, within their span (x1 if not convex).
 double parabolaVertex(double x0, double x1, double x2, double y0, double y1, double y2);
 

@@ -2,6 +2,7 @@
 // each ring in turn from the input side to a through extremum, by an exact
 // ratio-of-sinusoids fit (continuous settings) or by on-board sweeps of the
 // through dip (integer codes).
+#include <cmath>
 #include <limits>
 
 #include "align_fast_detail.hpp"
@@ -75,22 +76,12 @@ void FastRun::throughStep(int ring) {
     moveRing(ring, setting, samples);
 }
 
-// Ring `ring`'s heater warms the ring before it (thermal crosstalk), which the
-// pass has put on its feature: every setting of a sweep takes that ring's
-// heater back by the estimated crosstalk times the same drive (heaters alike),
-// so the chain before the swept ring stays tuned.
-double FastRun::compensatedNeighbour(double setting) const {
-    const double shift = crosstalkEstimate_ * (drive(setting) - passStart_.ringDrive);
-    const double neighbour = std::clamp(passStart_.neighbourDrive - shift, 0.0, passStart_.neighbourTopDrive);
-    return integer_ ? std::round(codeForDrive(neighbour)) : codeForDrive(neighbour);
-}
-
 // On-board sweeps step evenly in code, and drive grows as code^2: the sweep
 // goes in segments, each with the code step that makes one drive spacing at
 // its start, up to where that step would be 30 % larger than needed
 // (a few round trips per sweep instead of one per reading). During each
 // segment the ring before holds its compensated setting for the segment's middle.
-FastRun::Samples FastRun::sweepDrive(int ring, double fromDrive, double toDrive, int count, int top) {
+FastRun::Samples FastRun::sweepDrive(int ring, double fromDrive, double toDrive, int count, int top, bool interpolate) {
     const std::vector<double> lineCentre = codes_;
     Samples samples;
     const double spacing = (toDrive - fromDrive) / std::max(1, count - 1);
@@ -98,6 +89,7 @@ FastRun::Samples FastRun::sweepDrive(int ring, double fromDrive, double toDrive,
     auto stepAt = [&](int code) {
         return std::max(1, static_cast<int>(std::floor(codeForDrive(std::min(1.0, drive(code) + spacing)) - code)));
     };
+    interpolate = interpolate && ring > 0 && integer_;
     int code = static_cast<int>(std::clamp(std::round(codeForDrive(fromDrive)), 0.0, static_cast<double>(top)));
     while (code <= last) {
         const int step = stepAt(code);
@@ -108,7 +100,7 @@ FastRun::Samples FastRun::sweepDrive(int ring, double fromDrive, double toDrive,
         const int end = code + std::max(0, (std::min(reach, last) - code) / step) * step;
         codes_ = lineCentre;
         if (ring > 0) codes_[ring - 1] = sweptNeighbourSetting_ = compensatedNeighbour(0.5 * (code + end));
-        const Samples segment = sweepLine(ring, code, end, step);
+        const Samples segment = interpolate ? interpolatedSegment(ring, code, end, step) : sweepLine(ring, code, end, step);
         for (size_t k = 0; k < segment.code.size(); ++k)
             if (!samples.has(segment.code[k])) samples.add(segment.code[k], segment.drive[k], segment.reading[k]);
         if (end >= last) break;
@@ -119,9 +111,9 @@ FastRun::Samples FastRun::sweepDrive(int ring, double fromDrive, double toDrive,
     return samples;
 }
 
-FastRun::CoarseDips FastRun::coarseDips(int ring, int top) {
+FastRun::CoarseDips FastRun::coarseDips(int ring, int top, bool interpolate) {
     CoarseDips d;
-    d.coarse = sweepDrive(ring, 0.0, drive(top), opt_.through.coarseSamples, top);
+    d.coarse = sweepDrive(ring, 0.0, drive(top), opt_.through.coarseSamples, top, interpolate);
     const Samples& coarse = d.coarse;
     const int m = static_cast<int>(coarse.code.size());
     if (m < 3) return d;
@@ -129,6 +121,9 @@ FastRun::CoarseDips FastRun::coarseDips(int ring, int top) {
     std::vector<double> thru = thruOf(coarse);
     for (double& t : thru) t *= d.sign;  // the feature as a dip from here on
     const double background = upperMedian(thru);
+    for (int k = 0; k < m; ++k)
+        if (d.backgroundSample < 0 || std::fabs(thru[k] - background) < std::fabs(thru[d.backgroundSample] - background))
+            d.backgroundSample = k;
     const int deepest = static_cast<int>(std::min_element(thru.begin(), thru.end()) - thru.begin());
     const double depth = background - thru[deepest];
     if (!(depth > 0)) return d;
@@ -160,6 +155,7 @@ FastRun::CoarseDips FastRun::coarseDips(int ring, int top) {
     const int reference = dropInforms && dropNear(strongest) > ratio * dropNear(deepest) ? strongest : deepest;
     d.reference = reference;
     const double refDepth = background - thru[reference];
+    d.referenceDepth = refDepth;
     // Aliases of the reference: one period away, the same resonance. By the
     // drop where it shows (a heater's crosstalk makes the through depths of
     // aliases differ), else by depth.
@@ -180,15 +176,30 @@ FastRun::CoarseDips FastRun::coarseDips(int ring, int top) {
 
 void FastRun::throughDipStep(int ring) {
     const int top = static_cast<int>(topSetting(ring));
-    if (ring > 0) passStart_ = {drive(codes_[ring]), drive(codes_[ring - 1]), drive(topSetting(ring - 1))};
-    CoarseDips dips = coarseDips(ring, top);
+    if (ring > 0) {
+        // measured with the ring before's own step's compensation still in place
+        const double tuned = measureBeforeCrosstalk(ring);
+        passStart_ = {drive(codes_[ring]), std::isnan(tuned) ? drive(codes_[ring - 1]) : tuned,
+                      drive(topSetting(ring - 1))};
+    }
+    interpolating_ = false;
+    CoarseDips dips = coarseDips(ring, top, false);
+    // A code's step of the ring before (the compensation's) can move the
+    // through as much as the feature found: a staircase of such steps makes
+    // false minima as deep as one step, so a feature less than twice as deep
+    // is swept again with the ring before interpolated between codes.
+    if (ring > 0 && integer_ && opt_.through.interpolateNeighbour && dips.reference >= 0 && dips.backgroundSample >= 0 &&
+        dips.referenceDepth < 2.0 * neighbourCodeStep(ring, dips.coarse.code[dips.backgroundSample])) {
+        interpolating_ = true;
+        dips = coarseDips(ring, top, true);
+    }
     // ring 1 only: a later ring's sweep has tuned rings before it, whose own
     // features are legitimate second dips (ThroughPass::splitDepthFraction)
     if (dips.split && ring == 0 && rings_ > 1) {
         const double before = codes_[1];
         const double s = drive(before), d = opt_.through.splitDetuneDrive, top1 = drive(topSetting(1));
         setRingAndApply(1, settingForDrive(s + d <= top1 ? s + d : std::max(0.0, s - d)));
-        CoarseDips detuned = coarseDips(ring, top);
+        CoarseDips detuned = coarseDips(ring, top, false);
         if (!detuned.split)
             dips = std::move(detuned);
         else
@@ -221,6 +232,13 @@ void FastRun::throughDipStep(int ring) {
     throughSign_[ring] = dips.sign;
     const Samples fine = fineFeature(ring, drive(chosen), top);
     const double setting = fine.code.empty() ? chosen : fineSetting_;
+    if (interpolating_) {
+        // the ring before to its compensation at the setting chosen; the
+        // fine sweep's readings there were interpolated, not read
+        codes_[ring - 1] = compensatedNeighbour(setting);
+        moveRing(ring, setting, Samples{});
+        return;
+    }
     // the ring before stays where the fine sweep (one segment) held it, so its readings stand
     if (ring > 0) codes_[ring - 1] = sweptNeighbourSetting_;
     moveRing(ring, setting, fine);
@@ -231,7 +249,8 @@ void FastRun::throughDipStep(int ring) {
 FastRun::Samples FastRun::fineFeature(int ring, double centreDrive, int top) {
     const double spacing = drive(top) / std::max(1, opt_.through.coarseSamples - 1);
     const Samples fine = sweepDrive(ring, std::max(0.0, centreDrive - spacing),
-                                    std::min(drive(top), centreDrive + spacing), opt_.through.fineSamples, top);
+                                    std::min(drive(top), centreDrive + spacing), opt_.through.fineSamples, top,
+                                    interpolating_);
     std::vector<double> feature = thruOf(fine);
     for (double& t : feature) t *= throughSign_[ring];
     const int n = static_cast<int>(fine.code.size());
@@ -242,6 +261,8 @@ FastRun::Samples FastRun::fineFeature(int ring, double centreDrive, int top) {
         setting = std::round(codeForDrive(parabolaVertex(fine.drive[low - 1], fine.drive[low], fine.drive[low + 1],
                                                          feature[low - 1], feature[low], feature[low + 1])));
     fineSetting_ = std::clamp(setting, 0.0, static_cast<double>(top));
+    lastFine_ = fine;
+    lastFineRing_ = ring;
     return fine;
 }
 

@@ -6,8 +6,10 @@
 // ring), how often the first attempt ends aligned, and how often the whole
 // method does (0.2 dB, the study's rule). docs/fast-method.md#where-the-pass-fails.
 // Run by hand:
-//   build/tests/bench/bench_through_pass [trials=100] [seed=9] [min rings=6] [max rings=12]
+//   build/tests/bench/bench_through_pass [trials=100] [seed=9] [min rings=6] [max rings=12] [case filter]
+// (the filter: only the cases whose name contains it)
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -32,7 +34,19 @@ struct Case {
 struct Outcome {
     int passFound = 0, firstAligned = 0, aligned = 0;
     std::vector<long> reads;
+    // |measured - true| of each neighbour pair's crosstalk the pass measured
+    // (heater k onto ring k-1, in ring k-1's drive per heater k's drive)
+    std::vector<double> crosstalkError;
+    int pairs = 0;  // pairs the pass could have measured
 };
+
+// The chip's crosstalk of heater k onto ring k-1 in the pass's units: ring
+// k-1's drive that gives the same phase as a unit of heater k's drive (phase
+// grows as 2 pi (V / V2pi)^2, so the heaters' V2pi convert).
+double trueBackwardCrosstalk(const ChipSpec& s, int k) {
+    const double ratio = s.v2piV[k - 1] / s.v2piV[k];
+    return s.crosstalk(k - 1, k) * ratio * ratio;
+}
 
 // Nearest-neighbour crosstalk in one direction only: each heater warms the
 // ring before it (backward) or the ring after it.
@@ -67,6 +81,11 @@ Outcome runCase(const Case& c, int trials, std::uint64_t seed, const RandomDesig
         if (firstDrop >= 0.955 * peak) ++out.firstAligned;
         if (chip.dropShortfallDb(1550.0, r.codes) <= 0.2) ++out.aligned;
         out.reads.push_back(r.reads);
+        out.pairs += chip.spec().ringCount() - 1;
+        for (size_t k = 1; k < r.neighbourCrosstalk.size(); ++k)
+            if (!std::isnan(r.neighbourCrosstalk[k]))
+                out.crosstalkError.push_back(
+                    std::fabs(r.neighbourCrosstalk[k] - trueBackwardCrosstalk(chip.spec(), static_cast<int>(k))));
     }
     return out;
 }
@@ -93,6 +112,13 @@ int main(int argc, char** argv) {
     };
     const std::vector<Case> cases = {
         {"as drawn (crosstalk 2-5 %, 8-bit heaters)", asDrawn, defaults},
+        {"as drawn, the guess (no measurement)", asDrawn, [](FastOptions& o) { o.through.measureNeighbourCrosstalk = false; }},
+        {"as drawn, the ring before interpolated too", asDrawn, [](FastOptions& o) { o.through.interpolateNeighbour = true; }},
+        {"as drawn, the guess, interpolated", asDrawn,
+         [](FastOptions& o) {
+             o.through.measureNeighbourCrosstalk = false;
+             o.through.interpolateNeighbour = true;
+         }},
         {"no second-neighbour crosstalk", nearestOnly, defaults},
         {"no crosstalk, the pass's guess 0.03", noCrosstalk, defaults},
         {"no crosstalk, guess 0", noCrosstalk, [](FastOptions& o) { o.through.neighbourCrosstalkGuess = 0; }},
@@ -115,12 +141,22 @@ int main(int argc, char** argv) {
     };
     std::printf("%d random designs of %d-%d rings and their chips, study seed %llu\n", trials, ranges.minRings,
                 ranges.maxRings, static_cast<unsigned long long>(seed));
-    std::printf("%-44s %10s %14s %9s %13s\n", "case", "pass found", "first aligned", "aligned", "median reads");
+    std::printf("%-48s %10s %14s %9s %13s %28s\n", "case", "pass found", "first aligned", "aligned", "median reads",
+                "crosstalk |error| med / p90");
+    const std::string filter = argc > 5 ? argv[5] : "";
     for (const Case& c : cases) {
+        if (c.name.find(filter) == std::string::npos) continue;
         Outcome o = runCase(c, trials, seed, ranges);
         std::sort(o.reads.begin(), o.reads.end());
-        std::printf("%-44s %9.1f%% %13.1f%% %8.1f%% %13ld\n", c.name.c_str(), 100.0 * o.passFound / trials,
+        std::printf("%-48s %9.1f%% %13.1f%% %8.1f%% %13ld", c.name.c_str(), 100.0 * o.passFound / trials,
                     100.0 * o.firstAligned / trials, 100.0 * o.aligned / trials, o.reads[o.reads.size() / 2]);
+        if (!o.crosstalkError.empty()) {
+            std::sort(o.crosstalkError.begin(), o.crosstalkError.end());
+            const size_t n = o.crosstalkError.size();
+            std::printf("   %.4f / %.4f (%zu of %d pairs)", o.crosstalkError[n / 2], o.crosstalkError[(9 * n) / 10], n,
+                        o.pairs);
+        }
+        std::printf("\n");
         std::fflush(stdout);
     }
     return 0;

@@ -204,11 +204,11 @@ TEST(FastHardware, AlignsMostRandomChipsWithinTheirReadBudget) {
 }
 
 TEST(FastHardware, HardPathRunsAgainFromTheSecondHomeAndKeepsTheBetter) {
-    // Seed 2, trial 9420 of the hardware study: the first attempt ends 10 dB
+    // Seed 2, trial 359 of the hardware study: the first attempt ends 6 dB
     // short of the aligned drop in a state its stages do not leave; from the
     // second home the pass takes another path. (Found by searching the
     // study's trials whenever the pass changes: any trapped trial will do.)
-    const std::uint64_t seed = trialSeed(2, 9420);
+    const std::uint64_t seed = trialSeed(2, 359);
     const ChipSpec spec = randomChip(seed, loadDesign("paper5"));
     FastOptions once;
     once.retry.afterReadsPerRing = 0;
@@ -227,7 +227,7 @@ TEST(FastHardware, HardPathRunsAgainFromTheSecondHomeAndKeepsTheBetter) {
 }
 
 TEST(FastHardware, AnAttemptThatAlignedIsNotRetried) {
-    // Seed 31, trial 8 of a 6-8 ring random-design study: the first attempt
+    // Seed 31, trial 10 of a 6-8 ring random-design study: the first attempt
     // needs more than Retry::afterReadsPerRing after the pass, yet ends
     // aligned. With the design known its line widths say so and it stands;
     // without the check the run pays for both retries. (Found by listing the
@@ -239,9 +239,9 @@ TEST(FastHardware, AnAttemptThatAlignedIsNotRetried) {
     options.designRanges.minRings = 6;
     options.designRanges.maxRings = 8;
     options.seed = 31;
-    const StudyTrial checked = runStudyTrial(options, 8);
+    const StudyTrial checked = runStudyTrial(options, 10);
     options.fast.retry.widthRatio = 0;
-    const StudyTrial unchecked = runStudyTrial(options, 8);
+    const StudyTrial unchecked = runStudyTrial(options, 10);
     auto has = [](const StudyTrial& t, const std::string& prefix) {
         for (const StageSummary& s : t.stages)
             if (s.stage.rfind(prefix, 0) == 0) return true;
@@ -258,7 +258,7 @@ TEST(FastHardware, AnAttemptThatAlignedIsNotRetried) {
 TEST(FastHardware, AnAttemptLeftOffTargetIsStillRetried) {
     // The trapped chip of HardPathRunsAgainFromTheSecondHomeAndKeepsTheBetter,
     // with its design given: the check must not take a trapped state for an aligned one.
-    const std::uint64_t seed = trialSeed(2, 9420);
+    const std::uint64_t seed = trialSeed(2, 359);
     const FilterDesign design = loadDesign("paper5");
     FastOptions options;
     options.model.design = design;

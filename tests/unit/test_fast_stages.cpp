@@ -3,6 +3,7 @@
 // drop peak on the integer grid. Whole runs: test_align_fast.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -284,4 +285,78 @@ TEST(FastStages, HardwareThroughPassKeepsTheTunedRingsTunedDespiteCrosstalk) {
     // the first four rings of each chip, where the through still has contrast
     // (19 of 24 measured; without the compensation 10)
     EXPECT_GE(tunedRings, 17) << "of 24";
+}
+
+TEST(FastStages, ThroughFeatureDriveLocatesANarrowFeatureBetweenSettings) {
+    // A dip 0.03 rad wide (a narrow chain's ring before the swept one) read
+    // every 0.064 rad, as the pass's fine sweep does: the exact fit puts it
+    // within a small fraction of a step, dip or bump, wherever it falls.
+    const double slope = 8.0;
+    for (double sign : {1.0, -1.0})
+        for (double offset : {0.0, 0.25, 0.5, 0.8}) {
+            std::vector<double> drive, phase;
+            for (int k = 0; k < 13; ++k) {
+                drive.push_back(0.40 + 0.008 * k);
+                phase.push_back(slope * drive.back());
+            }
+            const double centreDrive = 0.40 + 0.008 * (6 + offset);
+            const std::vector<double> thru = lorentzianThrough(phase, slope * centreDrive, 0.015, 0.3 * sign);
+            const double found = throughFeatureDrive(drive, thru, slope, sign);
+            EXPECT_NEAR(found, centreDrive, 1e-6) << sign << " " << offset;
+        }
+}
+
+TEST(FastStages, TwoFeaturesAPeriodApartGiveTheCrosstalkBetweenCodes) {
+    // The ring before's dip read at two drives of the swept heater 0.78
+    // apart, moved by a crosstalk of 0.037 (ring-before drive per swept
+    // drive) plus the same pull: the two fitted positions give it back to
+    // well under the 0.001 the pass needs, although each readings' grid is
+    // a step of 0.008 in drive (the shift, 0.029, is not a whole number of steps).
+    const double slope = 8.0, crosstalk = 0.037, moved = 0.78, tuned = 0.452, pull = 0.0013;
+    auto featureAt = [&](double sweptDrive) {
+        const double centre = tuned + pull - crosstalk * sweptDrive;
+        std::vector<double> drive, phase;
+        const double start = 0.008 * std::floor(centre / 0.008) - 0.048;  // the grid does not follow the dip
+        for (int k = 0; k < 13; ++k) {
+            drive.push_back(start + 0.008 * k);
+            phase.push_back(slope * drive.back());
+        }
+        std::vector<double> thru = lorentzianThrough(phase, slope * centre, 0.015, 0.3);
+        // readings noisy at a few 1e-4 of the level (the stations' detector noise)
+        std::mt19937_64 rng(static_cast<std::uint64_t>(1e6 * sweptDrive) + 7);
+        std::normal_distribution<double> noise(0.0, 2e-4);
+        for (double& t : thru) t += noise(rng);
+        return throughFeatureDrive(drive, thru, slope, 1.0);
+    };
+    const double low = featureAt(0.05), high = featureAt(0.05 + moved);
+    ASSERT_FALSE(std::isnan(low));
+    ASSERT_FALSE(std::isnan(high));
+    EXPECT_NEAR((low - high) / moved, crosstalk, 1e-3);
+}
+
+TEST(FastStages, HardwareThroughPassMeasuresTheCrosstalkOfEachHeaterOnTheRingBefore) {
+    // Chips with a known nearest-neighbour crosstalk (3 %, rings two apart
+    // 0.09 %): the pass measures each pair's from the ring before's dip
+    // fitted a period apart, in that ring's drive per the heater's drive.
+    std::vector<double> errors;
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+        RandomDesignRanges ranges;
+        ranges.minRings = ranges.maxRings = 6;
+        const RandomDesign design = randomDesign(seed, ranges);
+        ChipSpec spec = randomChip(seed, design.design);
+        setNearestNeighbourCrosstalk(spec, 0.03);
+        ChipStation station(spec, 1550.0, seed);
+        StageBench bench(station, FastOptions{});
+        bench.run.throughPass();
+        const std::vector<double>& measured = bench.result.neighbourCrosstalk;
+        for (size_t k = 1; k < measured.size(); ++k) {
+            if (std::isnan(measured[k])) continue;
+            const double ratio = spec.v2piV[k - 1] / spec.v2piV[k];
+            errors.push_back(std::fabs(measured[k] - spec.crosstalk(k - 1, k) * ratio * ratio));
+        }
+    }
+    ASSERT_GE(errors.size(), 15u) << "of 30 pairs measured";
+    std::sort(errors.begin(), errors.end());
+    // the guess the pass had before, 0.03, is off by up to 0.01 on these chips (their V2pi differ)
+    EXPECT_LT(errors[errors.size() / 2], 0.004);
 }
