@@ -1,4 +1,5 @@
-# Benchmarks: run by hand (or `cmake --build build --target bench`), never by ctest.
+# Benchmarks: run by hand (or `cmake --build build --target bench`), never by ctest,
+# and not part of the default build (the README's commands do not need them).
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 add_custom_target(bench)
 foreach(src IN LISTS bench_sources)
@@ -6,7 +7,7 @@ foreach(src IN LISTS bench_sources)
   if(name MATCHES "^bench_gui_" AND NOT RINGALIGN_GUI)
     continue()
   endif()
-  add_executable(${name} ${src})
+  add_executable(${name} EXCLUDE_FROM_ALL ${src})
   target_link_libraries(${name} PRIVATE ringalign_devices ringalign_core)
   if(name MATCHES "^bench_gui_")  # the window's plots, offscreen
     target_link_libraries(${name} PRIVATE ringalign_ui)
