@@ -11,6 +11,12 @@ function(ringalign_gtest name label)
     RINGALIGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     # Debian's python3-h5py is installed for the system interpreter, not for one earlier on PATH
     RINGALIGN_SYSTEM_PYTHON="/usr/bin/python3")
+  if(RINGALIGN_SANITIZE)
+    # The sanitizer build optimises the code under test (-O1) but not the test
+    # sources: they only call it, and their gtest and json templates are most
+    # of that build's compile time.
+    target_compile_options(${name} PRIVATE -O0)
+  endif()
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
