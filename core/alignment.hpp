@@ -201,8 +201,11 @@ struct FastOptions {
     struct Model {
         // The filter as designed, with as many rings as the objective; none: no model stage.
         std::optional<FilterDesign> design;
-        // Fits from redrawn offsets when the first guess leaves readings unexplained.
-        int randomStarts = 24;
+        // Fits from redrawn offsets when the first guess leaves readings
+        // unexplained, this many per ring: each ring adds valleys to the cost
+        // (a ring on a wrong feature), so a fixed count that suffices at 5
+        // rings leaves about one 11-12 ring run in 300 unexplained.
+        int randomStartsPerRing = 5;
         // Jumps whose reading disagrees with the prediction: each is added to
         // the readings and fitted again, this many times in all.
         int rounds = 6;

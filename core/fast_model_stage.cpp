@@ -114,7 +114,8 @@ bool FastRun::modelAgrees(const ModelFit& fit, const Reading& predicted, const R
 ModelFit FastRun::fitModel(const ModelParameters& start, int round) {
     ModelFitConfig config = modelConfig();
     const std::uint64_t seed = 0x5EED + 7919 * rings_ + round;
-    if (!power_) return fitFromStarts(*model_, observations_, start, config, opt_.model.randomStarts, seed);
+    if (!power_)
+        return fitFromStarts(*model_, observations_, start, config, opt_.model.randomStartsPerRing * rings_, seed);
     const int starts = round == 0 ? 0 : opt_.model.hardwareRandomStarts;
     // the pass measures a slope only where two dips show: scan them all
     const SlopeGrid slopes{config.minSlopeRad, config.maxSlopeRad, slopesSwept_ ? 0 : kHardwareSlopeCandidates};

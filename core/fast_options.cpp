@@ -58,7 +58,7 @@ void validateModel(const FastOptions::Model& m, int ringCount) {
             require(false, std::string("model.design: ") + e.what());
         }
     }
-    require(m.randomStarts >= 0, "model.randomStarts must be zero or positive");
+    require(m.randomStartsPerRing >= 0, "model.randomStartsPerRing must be zero or positive");
     require(m.rounds >= 1, "model.rounds must be at least 1");
     require(m.exactRms > 0, "model.exactRms must be positive");
 }
