@@ -62,6 +62,14 @@ struct FastOptions {
         // readings over one coarse spacing either side of the feature nearest home.
         int coarseSamples = 32;
         int fineSamples = 9;
+        // With the design known (Model::design) the coarse sweep's spacing
+        // is instead this many half-widths of the ring's through feature as
+        // the pass meets it (FilterResponse::passFeatureHalfWidthRad): 1 puts
+        // two readings inside its full width at half depth, wherever it lies.
+        // At least minCoarseSamples readings; at most one per code at the
+        // top of the range (finer would read the same codes again).
+        double coarseSpacingHalfWidths = 1.0;
+        int minCoarseSamples = 16;
         // Thermal crosstalk between neighbouring heaters: moving a ring's
         // heater shifts the ring before it by about this times the same
         // drive, so the pass's sweeps take that ring's heater back as much.

@@ -18,6 +18,9 @@ void validateThrough(const FastOptions::ThroughPass& t) {
     require(t.samplesKnownSlope >= 5, "through.samplesKnownSlope must be at least 5 (a ratio of sinusoids has 5 terms)");
     require(t.samplesUnknownSlope >= 6, "through.samplesUnknownSlope must be at least 6 (5 terms and the slope)");
     require(t.coarseSamples >= 8, "through.coarseSamples must be at least 8 (the range holds more than a period)");
+    require(t.minCoarseSamples >= 8, "through.minCoarseSamples must be at least 8 (the range holds more than a period)");
+    require(t.coarseSpacingHalfWidths > 0 && std::isfinite(t.coarseSpacingHalfWidths),
+            "through.coarseSpacingHalfWidths must be a positive number");
     require(t.neighbourCrosstalkGuess >= 0 && t.neighbourCrosstalkGuess < 1,
             "through.neighbourCrosstalkGuess must be in [0, 1)");
     require(t.fineSamples >= 3, "through.fineSamples must be at least 3 (a parabola through the feature)");

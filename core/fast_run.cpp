@@ -30,9 +30,12 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
     if (options.model.design) {
         model_.emplace(*options.model.design);
         const FilterResponse response(*options.model.design);
-        for (int ring = 0; ring < rings_ && ring < response.ringCount(); ++ring)
+        for (int ring = 0; ring < rings_ && ring < response.ringCount(); ++ring) {
             designHalfWidthRad_.push_back(response.alignedHalfWidthRad(ring));
+            designPassWidthRad_.push_back(response.passFeatureHalfWidthRad(ring));
+        }
         designHalfWidthRad_.resize(rings_, M_PI);
+        designPassWidthRad_.resize(rings_, M_PI);
     }
     // The best reading of the attempt under way (the scaffold keeps the run's).
     scaffold_.setReadHook([this](const std::vector<double>& applied, const Reading& r) {

@@ -162,6 +162,9 @@ private:
     Samples interpolatedSegment(int ring, int code, int end, int step);
     // interpolate: the ring before interpolated between codes (interpolatedSegment)
     CoarseDips coarseDips(int ring, int top, bool interpolate);
+    // The coarse sweep's readings for `ring` (ThroughPass::coarseSpacingHalfWidths).
+    int coarseCount(int ring, int top) const;
+    void noteSweptSlope(int ring, const Samples& coarse, double featureDepth);
     // The largest through change one code of the ring before makes, ring `ring` at ringCode.
     double neighbourCodeStep(int ring, double ringCode);
     // Readings of ring `ring` at `count` settings evenly in drive over [fromDrive, toDrive].
@@ -242,6 +245,10 @@ private:
     // (0: not yet); the joint and centring stages scale their probes by it.
     std::vector<double> halfWidthRad_;
     std::vector<double> designHalfWidthRad_;  // the design's at alignment (with a design)
+    std::vector<double> designPassWidthRad_;
+    // Heater slopes fitted to coarse sweeps that showed one feature
+    // (noteSweptSlope): they set later sweeps' density, nothing else.
+    std::vector<double> sweptSlopesRad_;  // the through feature's half-width in the pass (with a design)
     double homeSetting_ = 0;        // the through pass prefers settings near this
     std::vector<double> codes_;     // applied settings
     Reading current_;

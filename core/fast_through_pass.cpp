@@ -113,7 +113,7 @@ FastRun::Samples FastRun::sweepDrive(int ring, double fromDrive, double toDrive,
 
 FastRun::CoarseDips FastRun::coarseDips(int ring, int top, bool interpolate) {
     CoarseDips d;
-    d.coarse = sweepDrive(ring, 0.0, drive(top), opt_.through.coarseSamples, top, interpolate);
+    d.coarse = sweepDrive(ring, 0.0, drive(top), coarseCount(ring, top), top, interpolate);
     const Samples& coarse = d.coarse;
     const int m = static_cast<int>(coarse.code.size());
     if (m < 3) return d;
@@ -174,6 +174,41 @@ FastRun::CoarseDips FastRun::coarseDips(int ring, int top, bool interpolate) {
     return d;
 }
 
+// The coarse sweep's readings: without a design, the option's count; with
+// one, a spacing of coarseSpacingHalfWidths of the ring's through-feature
+// half-width over the full-scale phase the pass expects of its heater (its
+// own slope; else those of the rings swept before, measured or fitted to
+// their coarse sweeps; else the specified range's middle).
+int FastRun::coarseCount(int ring, int top) const {
+    const FastOptions::ThroughPass& t = opt_.through;
+    if (designPassWidthRad_.empty()) return t.coarseSamples;
+    double slope = slopeRad_[ring];
+    if (!(slope > 0)) {
+        std::vector<double> known = sweptSlopesRad_;
+        for (double s : slopeRad_)
+            if (s > 0) known.push_back(s);
+        slope = known.empty() ? fallbackSlope() : upperMedian(known);
+    }
+    const double wanted = std::ceil(slope * drive(top) / (t.coarseSpacingHalfWidths * designPassWidthRad_[ring])) + 1;
+    // one code at the top of the range steps the drive by about 2 / top
+    const double codeLimited = std::max(std::ceil(0.5 * top) + 1, static_cast<double>(t.minCoarseSamples));
+    return static_cast<int>(std::clamp(wanted, static_cast<double>(t.minCoarseSamples), codeLimited));
+}
+
+// A coarse sweep that showed one feature only still has the ratio of
+// sinusoids' shape over the range, whose period the fit finds (on the first
+// ring within a few percent; later rings' sweeps carry the ring before's
+// drift and often fail the residual test). It only sets later sweeps' density.
+void FastRun::noteSweptSlope(int ring, const Samples& coarse, double featureDepth) {
+    if (slopeRad_[ring] > 0) return;
+    const double low = opt_.heater.minFullScalePhaseRad, high = opt_.heater.maxFullScalePhaseRad;
+    const SlopedSinusoidRatio sloped = fitSinusoidRatioAndSlope(coarse.drive, thruOf(coarse), low, high);
+    const double tolerance = 1e-3 * sloped.slopeRad;
+    if (sloped.ratio.ok && sloped.ratio.rms < 0.1 * featureDepth && sloped.slopeRad > low + tolerance &&
+        sloped.slopeRad < high - tolerance)
+        sweptSlopesRad_.push_back(sloped.slopeRad);
+}
+
 void FastRun::throughDipStep(int ring) {
     const int top = static_cast<int>(topSetting(ring));
     if (ring > 0) {
@@ -209,6 +244,7 @@ void FastRun::throughDipStep(int ring) {
     const Samples& coarse = dips.coarse;
     const std::vector<double>& dipDrive = dips.dipDrive;
     const int reference = dips.reference;
+    noteSweptSlope(ring, coarse, dips.referenceDepth);
     if (dipDrive.size() >= 2) {
         // neighbouring dips one period apart
         double spacing = std::numeric_limits<double>::infinity();

@@ -87,6 +87,23 @@ double FilterResponse::alignedHalfWidthRad(int ring) const {
     return 0.5 * (lo + hi);
 }
 
+double FilterResponse::passFeatureHalfWidthRad(int ring) const {
+    std::vector<double> phase(ringCount_, M_PI);
+    for (int k = 0; k < ring; ++k) phase[k] = 0;
+    auto thru = [&](double theta) {
+        phase[ring] = theta;
+        return thruPower(phase.data());
+    };
+    const double centre = thru(0), far = thru(M_PI), half = 0.5 * (centre + far);
+    if (!(std::fabs(centre - far) > 0)) return M_PI;
+    double lo = 0, hi = M_PI;
+    for (int k = 0; k < 50; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        ((thru(mid) - half) * (centre - half) > 0 ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
 double wrapPhase(double phaseRad) {
     double w = std::remainder(phaseRad, 2.0 * M_PI);  // in [-pi, pi]
     if (w <= -M_PI) w += 2.0 * M_PI;

@@ -41,6 +41,10 @@ public:
     // The detuning of ring `ring` (the others on resonance) at which the drop
     // falls to half its aligned peak; pi when it never does.
     double alignedHalfWidthRad(int ring) const;
+    // The through port's feature along ring `ring` as the through pass meets
+    // it: the rings before on resonance, those after half a period off. Its
+    // half-width at half depth (pi when it has none).
+    double passFeatureHalfWidthRad(int ring) const;
 
     // The same from unit phasors z_i = exp(-j phi_i), given as cos and sin parts.
     // Returns d_0 and n_0 (through = n_0/d_0).

@@ -224,6 +224,8 @@ TEST(FastStages, OptionsOutOfRangeAreRejected) {
     rejects([](FastOptions& o) { o.joint.probeUnknownSlopeRad = 0; });
     rejects([](FastOptions& o) { o.retry.homeDriveFractions = {0.5, 1.2}; });
     rejects([](FastOptions& o) { o.heater.maxFullScalePhaseRad = 1.0; });
+    rejects([](FastOptions& o) { o.through.minCoarseSamples = 4; });
+    rejects([](FastOptions& o) { o.through.coarseSpacingHalfWidths = 0; });
     EXPECT_THROW(alignFast(objective, FastOptions{}, {1.0, 2.0}), InputError);
     EXPECT_EQ(objective.readCount(), 0);
 }
@@ -285,6 +287,61 @@ TEST(FastStages, HardwareThroughPassKeepsTheTunedRingsTunedDespiteCrosstalk) {
     // the first four rings of each chip, where the through still has contrast
     // (19 of 24 measured; without the compensation 10)
     EXPECT_GE(tunedRings, 17) << "of 24";
+}
+
+TEST(FastStages, HardwareThroughPassSamplesEachRingByItsDesignedFeatureWidth) {
+    // Given the design, the coarse sweep's spacing follows each ring's
+    // through feature (a half-width apart) instead of a fixed 32 readings:
+    // narrow-band 8-ring chips get denser sweeps, and more of their rings tuned.
+    int tunedWith = 0, tunedWithout = 0;
+    long readsWith = 0, readsWithout = 0;
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+        RandomDesignRanges ranges;
+        ranges.minRings = ranges.maxRings = 8;
+        ranges.chebyshevFraction = 0;
+        ranges.minBandwidthFraction = 0.03;
+        ranges.maxBandwidthFraction = 0.05;
+        const RandomDesign design = randomDesign(seed, ranges);
+        for (bool given : {false, true}) {
+            ChipStation station(randomChip(seed, design.design), 1550.0, seed);
+            FastOptions options;
+            if (given) options.model.design = design.design;
+            StageBench bench(station, options);
+            bench.run.throughPass();
+            const std::vector<double> phases = station.simulatedChip()->ringPhasesRad(1550.0, station.codes());
+            int tuned = 0;
+            for (double p : phases) tuned += std::fabs(wrapPhase(p)) < 0.15;
+            (given ? tunedWith : tunedWithout) += tuned;
+            (given ? readsWith : readsWithout) += station.readCount();
+        }
+    }
+    // measured: 40 of 48 rings tuned with the design, 32 without, at 6,902 reads against 3,041
+    EXPECT_GT(readsWith, readsWithout);
+    EXPECT_GT(tunedWith, tunedWithout) << "of 48 rings";
+}
+
+TEST(FastStages, HardwareThroughPassNeverSweepsFewerThanTheMinimum) {
+    // A feature as wide as the period asks for a handful of readings; the
+    // sweep still takes minCoarseSamples (its alias and sign tests need them).
+    const RandomDesign design = [] {
+        RandomDesignRanges ranges;
+        ranges.minRings = ranges.maxRings = 2;
+        return randomDesign(3, ranges);
+    }();
+    long reads[2];
+    for (int wide = 0; wide < 2; ++wide) {
+        ChipStation station(randomChip(3, design.design), 1550.0, 3);
+        FastOptions options;
+        options.model.design = design.design;
+        options.through.measureNeighbourCrosstalk = false;
+        if (wide) options.through.coarseSpacingHalfWidths = 1e6;  // any feature "wide"
+        StageBench bench(station, options);
+        bench.run.throughPass();
+        reads[wide] = station.readCount();
+    }
+    // two rings, each a coarse sweep of at least 16 and a fine one
+    EXPECT_LT(reads[1], reads[0]);
+    EXPECT_GE(reads[1], 2 * 16);
 }
 
 TEST(FastStages, ThroughFeatureDriveLocatesANarrowFeatureBetweenSettings) {

@@ -102,6 +102,35 @@ TEST(FilterModel, AlignedHalfWidthOfOneRingIsTheClosedForm) {
     EXPECT_NEAR(FilterResponse(d).alignedHalfWidthRad(0), w, 1e-9);
 }
 
+TEST(FilterModel, PassFeatureHalfWidthOfOneRingIsTheClosedForm) {
+    // |thru|^2 = (t0^2 + (t1 a)^2 - 2 t0 t1 a cos phi) / (1 + g^2 - 2 g cos phi),
+    // g = t0 t1 a: halfway between its values at 0 and pi where cos w solves
+    // the linear equation below.
+    FilterDesign d = loadDesign("paper5");
+    d.kappa = {std::sqrt(0.3), std::sqrt(0.2)};
+    d.lossDbPerCm = 35.0;
+    const double a = d.roundTripAmplitude(), t0 = std::sqrt(1 - 0.3), t1 = std::sqrt(1 - 0.2), g = t0 * t1 * a;
+    const double centre = (t0 - t1 * a) * (t0 - t1 * a) / ((1 - g) * (1 - g));
+    const double far = (t0 + t1 * a) * (t0 + t1 * a) / ((1 + g) * (1 + g));
+    const double half = 0.5 * (centre + far);
+    const double w = std::acos((half * (1 + g * g) - t0 * t0 - t1 * t1 * a * a) / (2 * (g * half - t0 * t1 * a)));
+    EXPECT_NEAR(FilterResponse(d).passFeatureHalfWidthRad(0), w, 1e-9);
+}
+
+TEST(FilterModel, PassFeaturesNarrowDeeperInANarrowBandChain) {
+    // The pass meets ring k with the rings before it on resonance and those
+    // after off it: inner couplers are weak in a narrow band, so the inner
+    // rings' through features are narrower than the first's (paper5: outer
+    // kappa^2 0.5, inner 0.04-0.07).
+    const FilterResponse response(loadDesign("paper5"));
+    const double first = response.passFeatureHalfWidthRad(0);
+    for (int ring = 1; ring + 1 < response.ringCount(); ++ring) {
+        const double w = response.passFeatureHalfWidthRad(ring);
+        EXPECT_GT(w, 0.0) << "ring " << ring;
+        EXPECT_LT(w, first) << "ring " << ring;
+    }
+}
+
 TEST(FilterModel, AlignedHalfWidthsHalveTheDropOfEachRing) {
     const FilterResponse response(loadDesign("paper5"));
     const double peak = response.alignedDropPower();
