@@ -21,7 +21,9 @@ json alignmentParametersJson(const AlignmentOptions& options) {
                       {"nelder_mead_initial_step_fraction", options.paper.nelderMeadInitialStepFraction}};
     else  // the settings a user would change; the rest are FastOptions' documented defaults
         p["fast"] = {{"home_drive_fraction", options.fast.through.homeDriveFraction},
-                     {"through_coarse_samples", options.fast.through.coarseSamples},
+                     {"through_coarse_samples", options.fast.through.coarseSamples},  // without a design
+                     {"through_coarse_spacing_half_widths", options.fast.through.coarseSpacingHalfWidths},
+                     {"through_min_coarse_samples", options.fast.through.minCoarseSamples},
                      {"through_fine_samples", options.fast.through.fineSamples},
                      {"max_cycles", options.fast.cycles.maxCycles},
                      {"max_joint_steps", options.fast.joint.maxSteps},

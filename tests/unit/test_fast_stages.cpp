@@ -265,18 +265,28 @@ TEST(FastStages, ThroughFeatureSignTellsDipsFromBumps) {
     EXPECT_EQ(throughFeatureSign(drive, sinusoid), 1.0);
 }
 
+namespace {
+
+// Flat 8-ring designs whose band is 3-5 % of the FSR: the rings' through
+// features are about 0.12 rad wide, narrower than the coarse sweep's default step.
+RandomDesign narrowBandEightRings(std::uint64_t seed) {
+    RandomDesignRanges ranges;
+    ranges.minRings = ranges.maxRings = 8;
+    ranges.chebyshevFraction = 0;
+    ranges.minBandwidthFraction = 0.03;
+    ranges.maxBandwidthFraction = 0.05;
+    return randomDesign(seed, ranges);
+}
+
+}  // namespace
+
 TEST(FastStages, HardwareThroughPassKeepsTheTunedRingsTunedDespiteCrosstalk) {
     // Narrow-band 8-ring designs (3-5 % of the FSR): the rings' through
     // features are about 0.12 rad wide, and each sweep's heater warms the
     // ring before it by several times that unless the sweep takes it back.
     int tunedRings = 0, compared = 0;
     for (std::uint64_t seed = 1; compared < 6; ++seed) {
-        RandomDesignRanges ranges;
-        ranges.minRings = ranges.maxRings = 8;
-        ranges.chebyshevFraction = 0;
-        ranges.minBandwidthFraction = 0.03;
-        ranges.maxBandwidthFraction = 0.05;
-        const RandomDesign design = randomDesign(seed, ranges);
+        const RandomDesign design = narrowBandEightRings(seed);
         ChipStation station(randomChip(seed, design.design), 1550.0, seed);
         StageBench bench(station, FastOptions{});
         bench.run.throughPass();
@@ -296,12 +306,7 @@ TEST(FastStages, HardwareThroughPassSamplesEachRingByItsDesignedFeatureWidth) {
     int tunedWith = 0, tunedWithout = 0;
     long readsWith = 0, readsWithout = 0;
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
-        RandomDesignRanges ranges;
-        ranges.minRings = ranges.maxRings = 8;
-        ranges.chebyshevFraction = 0;
-        ranges.minBandwidthFraction = 0.03;
-        ranges.maxBandwidthFraction = 0.05;
-        const RandomDesign design = randomDesign(seed, ranges);
+        const RandomDesign design = narrowBandEightRings(seed);
         for (bool given : {false, true}) {
             ChipStation station(randomChip(seed, design.design), 1550.0, seed);
             FastOptions options;
