@@ -245,10 +245,10 @@ private:
     // (0: not yet); the joint and centring stages scale their probes by it.
     std::vector<double> halfWidthRad_;
     std::vector<double> designHalfWidthRad_;  // the design's at alignment (with a design)
-    std::vector<double> designPassWidthRad_;
+    std::vector<double> designPassWidthRad_;  // the through feature's half-width in the pass (with a design)
     // Heater slopes fitted to coarse sweeps that showed one feature
     // (noteSweptSlope): they set later sweeps' density, nothing else.
-    std::vector<double> sweptSlopesRad_;  // the through feature's half-width in the pass (with a design)
+    std::vector<double> sweptSlopesRad_;
     double homeSetting_ = 0;        // the through pass prefers settings near this
     std::vector<double> codes_;     // applied settings
     Reading current_;
