@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "chip_station.hpp"
@@ -320,9 +321,10 @@ TEST(FastStages, HardwareThroughPassSamplesEachRingByItsDesignedFeatureWidth) {
             (given ? readsWith : readsWithout) += station.readCount();
         }
     }
-    // measured: 40 of 48 rings tuned with the design, 32 without, at 6,902 reads against 3,041
     EXPECT_GT(readsWith, readsWithout);
     EXPECT_GT(tunedWith, tunedWithout) << "of 48 rings";
+    std::printf("pass alone: %d of 48 rings tuned with the design, %d without; reads %ld against %ld\n", tunedWith,
+                tunedWithout, readsWith, readsWithout);
 }
 
 TEST(FastStages, HardwareThroughPassNeverSweepsFewerThanTheMinimum) {
