@@ -200,8 +200,8 @@ void FastRun::setFittedSlope(int ring, double slopeRad) {
     slopeBasis_[ring] = atBound ? V2piBasis::AtBound : V2piBasis::Measured;
 }
 
-double FastRun::fallbackSlope() const {
-    std::vector<double> known;
+double FastRun::fallbackSlope(const std::vector<double>& alsoKnownRad) const {
+    std::vector<double> known = alsoKnownRad;
     for (double s : slopeRad_)
         if (s > 0) known.push_back(s);
     if (known.empty()) return 0.5 * (opt_.heater.minFullScalePhaseRad + opt_.heater.maxFullScalePhaseRad);

@@ -144,8 +144,9 @@ private:
     // The settings for a probe displaced by `offset` (phase) from `centre`: at
     // least one code on the integer grid, mirrored when beyond the range.
     std::vector<double> probeSettings(const std::vector<double>& centre, const Eigen::VectorXd& offset) const;
-    // A ring whose slope is unknown borrows the others' (the heaters are nominally alike).
-    double fallbackSlope() const;
+    // A ring whose slope is unknown borrows the others' (the heaters are nominally alike),
+    // with alsoKnownRad among them (the coarse sweep's fitted slopes).
+    double fallbackSlope(const std::vector<double>& alsoKnownRad = {}) const;
     // A slope fitted within the heater's search range: a bound when the fit's best lies at its end.
     void setFittedSlope(int ring, double slopeRad);
 

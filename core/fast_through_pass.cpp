@@ -182,13 +182,7 @@ FastRun::CoarseDips FastRun::coarseDips(int ring, int top, bool interpolate) {
 int FastRun::coarseCount(int ring, int top) const {
     const FastOptions::ThroughPass& t = opt_.through;
     if (designPassWidthRad_.empty()) return t.coarseSamples;
-    double slope = slopeRad_[ring];
-    if (!(slope > 0)) {
-        std::vector<double> known = sweptSlopesRad_;
-        for (double s : slopeRad_)
-            if (s > 0) known.push_back(s);
-        slope = known.empty() ? fallbackSlope() : upperMedian(known);
-    }
+    const double slope = slopeRad_[ring] > 0 ? slopeRad_[ring] : fallbackSlope(sweptSlopesRad_);
     const double wanted = std::ceil(slope * drive(top) / (t.coarseSpacingHalfWidths * designPassWidthRad_[ring])) + 1;
     // one code at the top of the range steps the drive by about 2 / top
     const double codeLimited = std::max(std::ceil(0.5 * top) + 1, static_cast<double>(t.minCoarseSamples));
