@@ -31,6 +31,11 @@ void FastRun::run(const std::vector<double>& startCodes) {
     if (retried > 0 && scaffold_.bestReading().drop > currentReading().drop) {
         applyWithReading(scaffold_.bestCodes(), scaffold_.bestReading());
     }
+    if (power_ && integer_ && rings_ >= 3 && opt_.polish.relaxEndRings) {
+        beginStage("relaxed-polish");
+        relaxedPolish();
+        endStage();
+    }
     finish();
 }
 

@@ -173,6 +173,12 @@ struct FastOptions {
     // from the best reading; stops after a pass without improvement.
     struct Polish {
         int maxPasses = 8;
+        // Hardware with the design known (Model::design), 3 rings or more,
+        // once at the end of the run: each inner ring's single-code steps
+        // with the end rings re-tuned (a drop fit each) before the step is
+        // judged, where the design's pull moves an end ring's best setting by
+        // more than a code per code of that ring (FastRun::relaxedPolish).
+        bool relaxEndRings = true;
     } polish;
 
     // Rings at an end of their range (power law, core/fast_edges.cpp).

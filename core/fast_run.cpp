@@ -36,6 +36,15 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
         }
         designHalfWidthRad_.resize(rings_, M_PI);
         designPassWidthRad_.resize(rings_, M_PI);
+        if (response.ringCount() == rings_ && rings_ >= 3) {
+            for (int end : {0, rings_ - 1}) {
+                std::vector<double>& pull = designEndPull_[end == 0 ? 0 : 1];
+                const double own = response.alignedDropCurvature(end, end);
+                for (int ring = 0; ring < rings_; ++ring)
+                    pull.push_back(own < 0 ? -response.alignedDropCurvature(end, ring) / own
+                                           : std::numeric_limits<double>::quiet_NaN());
+            }
+        }
     }
     // The best reading of the attempt under way (the scaffold keeps the run's).
     scaffold_.setReadHook([this](const std::vector<double>& applied, const Reading& r) {

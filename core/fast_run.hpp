@@ -6,7 +6,7 @@
 //                  core/fast_neighbour.cpp      the ring before: its crosstalk, compensation
 //   drop cycles    core/fast_drop_cycles.cpp    dropCycles()
 //   joint step     core/fast_joint_step.cpp     jointStage()
-//   grid polish    core/fast_polish.cpp         polish()
+//   grid polish    core/fast_polish.cpp         polish(), relaxedPolish()
 //   edges          core/fast_edges.cpp          recentreEdges(), escapeEdges()
 //   model          core/fast_model_stage.cpp    modelStage()
 //   retry          core/align_fast.cpp          run()
@@ -44,6 +44,9 @@ public:
     // keepModel: start from the last model's curvature (chord steps only).
     bool jointStage(bool keepModel = false);
     void polish() { polishFrom(attemptBestCodes_, attemptBestReading_); }
+    // From the current setting: inner rings' single-code steps with the end
+    // rings re-tuned after each (Polish::relaxEndRings); 3 rings or more.
+    void relaxedPolish();
     bool recentreEdges();
     void escapeEdges();
     // Continuous settings: every ring moved by one phase to the passband's centre.
@@ -62,6 +65,11 @@ public:
     void setSlopesRad(std::vector<double> slopes) {
         slopeRad_ = std::move(slopes);
         slopeBasis_.assign(slopeRad_.size(), V2piBasis::Measured);
+    }
+    // The design's end-ring pulls (designEndPull_) known beforehand, for a stage run alone.
+    void setEndPulls(std::vector<double> firstRing, std::vector<double> lastRing) {
+        designEndPull_[0] = std::move(firstRing);
+        designEndPull_[1] = std::move(lastRing);
     }
     bool powerLaw() const { return power_; }
     // Applies settings; the next currentReading() reads them.
@@ -204,6 +212,13 @@ private:
     // polish
     void polishFrom(std::vector<double> best, Reading bestReading);
     std::vector<double> commonStep(const std::vector<double>& codes, double sign) const;
+    // The phase one code up from `code` moves ring `ring` by (its slope; power law).
+    double codeStepRad(int ring, double code) const;
+    // Whether re-tuning end ring `end` after a code of ring `ring` can move
+    // it: the design's pull moves its best setting by more than one of its
+    // codes (relaxedPolish); false without a design, true where the design's
+    // end ring has no maximum to pull.
+    bool endFollows(int end, int ring, const std::vector<double>& codes) const;
 
     template <typename Score>
     static double bestSampled(const Samples& samples, Score score) {
@@ -246,6 +261,10 @@ private:
     // (0: not yet); the joint and centring stages scale their probes by it.
     std::vector<double> halfWidthRad_;
     std::vector<double> designHalfWidthRad_;  // the design's at alignment (with a design)
+    // With a design of 3 rings or more: how far each end ring's best phase
+    // moves per phase of ring i at alignment, -H(end, i) / H(end, end) of
+    // the aligned drop ([0]: the first ring, [1]: the last; NaN: no maximum there).
+    std::vector<double> designEndPull_[2];
     std::vector<double> designPassWidthRad_;  // the through feature's half-width in the pass (with a design)
     // Heater slopes fitted to coarse sweeps that showed one feature
     // (noteSweptSlope): they set later sweeps' density, nothing else.

@@ -87,6 +87,19 @@ double FilterResponse::alignedHalfWidthRad(int ring) const {
     return 0.5 * (lo + hi);
 }
 
+double FilterResponse::alignedDropCurvature(int i, int j) const {
+    // small against every line (half-widths from about 0.01 rad), large against rounding
+    const double h = 1e-4;
+    auto at = [&](double di, double dj) {
+        std::vector<double> phase(ringCount_, 0.0);
+        phase[i] += di;
+        phase[j] += dj;
+        return dropPower(phase.data());
+    };
+    if (i == j) return (at(h, 0) - 2 * alignedDropPower() + at(-h, 0)) / (h * h);
+    return (at(h, h) - at(h, -h) - at(-h, h) + at(-h, -h)) / (4 * h * h);
+}
+
 double FilterResponse::passFeatureHalfWidthRad(int ring) const {
     std::vector<double> phase(ringCount_, M_PI);
     for (int k = 0; k < ring; ++k) phase[k] = 0;

@@ -41,6 +41,9 @@ public:
     // The detuning of ring `ring` (the others on resonance) at which the drop
     // falls to half its aligned peak; pi when it never does.
     double alignedHalfWidthRad(int ring) const;
+    // d^2 |T_D|^2 / (d phi_i d phi_j) with every ring on resonance (central
+    // differences): the aligned peak's curvature, negative on the diagonal at a maximum.
+    double alignedDropCurvature(int i, int j) const;
     // The through port's feature along ring `ring` as the through pass meets
     // it: the rings before on resonance, those after half a period off. Its
     // half-width at half depth (pi when it has none).

@@ -94,6 +94,45 @@ private:
     std::vector<double> codes_;
 };
 
+// Three rings under the power law whose end rings are pulled by the inner
+// one, as a series-coupled filter's bus-loaded end rings are by their
+// neighbours: each end ring's best phase moves by `pull` times the inner
+// ring's detuning. The inner line is narrow (one code costs more than half
+// the drop), the end lines wide.
+class PulledEndRings : public Objective {
+public:
+    PulledEndRings(std::vector<double> resonanceCode, double pull)
+        : resonance_(std::move(resonanceCode)), pull_(pull), codes_(3, 0.0) {}
+    static constexpr double kSlopeRad = 2 * M_PI / 0.6;  // a period in 0.6 of full drive
+    int ringCount() const override { return 3; }
+    double codeMax() const override { return 255; }
+    bool integerCodes() const override { return true; }
+    void setCodes(const std::vector<double>& c) override {
+        for (size_t i = 0; i < c.size(); ++i) codes_[i] = std::clamp(std::round(c[i]), 0.0, 255.0);
+    }
+    std::vector<double> codes() const override { return codes_; }
+    double ownPhaseRad(size_t ring) const {
+        const double drive = std::pow(codes_[ring] / 255.0, 2), resonance = std::pow(resonance_[ring] / 255.0, 2);
+        return wrapPhase(kSlopeRad * (drive - resonance));
+    }
+    Reading read() override {
+        checkAbort();
+        const double inner = ownPhaseRad(1);
+        const double phase[3] = {ownPhaseRad(0) - pull_ * inner, inner, ownPhaseRad(2) - pull_ * inner};
+        const double halfWidth[3] = {0.5, 0.04, 0.5};
+        double drop = 1;
+        for (int i = 0; i < 3; ++i) drop /= 1 + std::pow(std::sin(phase[i] / 2) / std::sin(halfWidth[i] / 2), 2);
+        const Reading r{drop, 1.0 - drop};
+        recordRead(codes_, r);
+        return r;
+    }
+
+private:
+    std::vector<double> resonance_;
+    double pull_;
+    std::vector<double> codes_;
+};
+
 }  // namespace
 
 TEST(FastStages, EdgeEscapeTakesARingPastTheTopOntoItsAlias) {
@@ -197,6 +236,73 @@ TEST(FastStages, PolishClimbsToTheGridPeak) {
     bench.run.polish();
     EXPECT_EQ(bench.run.codes(), (std::vector<double>{100, 37, 201}));
     EXPECT_EQ(objective.codes(), bench.run.codes());
+}
+
+TEST(FastStages, RelaxedPolishStepsTheInnerRingWithTheEndRingsRetuned) {
+    // The inner ring a code off, each end ring at its best for that: every
+    // single-code step and the common step read lower, so the grid polish
+    // stays there; stepping the inner ring with the end rings re-tuned does not.
+    PulledEndRings objective({120, 150, 180}, 10.0);
+    FastOptions options;
+    options.heater.law = FastOptions::HeaterLaw::Power;
+    StageBench bench(objective, options);
+    bench.run.setSlopesRad(std::vector<double>(3, PulledEndRings::kSlopeRad));
+    bench.run.setEndPulls({1, 10, 0}, {0, 10, 1});  // as a design with this pull gives them
+    // ring 1 at 151; the end rings where their phase cancels its pull
+    std::vector<double> stuck{0, 151, 0};
+    objective.setCodes(stuck);
+    const double pulled = 10.0 * objective.ownPhaseRad(1);
+    for (int end : {0, 2}) {
+        const double resonance = std::pow((end == 0 ? 120 : 180) / 255.0, 2);
+        stuck[end] = std::round(255 * std::sqrt(resonance + pulled / PulledEndRings::kSlopeRad));
+    }
+    bench.run.applyCodes(stuck);
+    const double stuckDrop = bench.run.currentReading(true).drop;
+    ASSERT_LT(stuckDrop, 0.5) << "one code of the inner ring costs over half the drop";
+    bench.run.polish();
+    ASSERT_LT(bench.run.currentReading(true).drop, 0.5) << "single-code steps cannot leave it";
+    bench.run.relaxedPolish();
+    EXPECT_EQ(bench.run.codes()[1], 150);
+    EXPECT_NEAR(bench.run.codes()[0], 120, 1);
+    EXPECT_NEAR(bench.run.codes()[2], 180, 1);
+    EXPECT_GT(bench.run.currentReading(true).drop, 0.95);
+    EXPECT_EQ(objective.codes(), bench.run.codes());
+}
+
+TEST(FastStages, RelaxedPolishLeavesTheGridPeakWhereItIs) {
+    PulledEndRings objective({120, 150, 180}, 10.0);
+    FastOptions options;
+    options.heater.law = FastOptions::HeaterLaw::Power;
+    StageBench bench(objective, options);
+    bench.run.setSlopesRad(std::vector<double>(3, PulledEndRings::kSlopeRad));
+    bench.run.setEndPulls({1, 10, 0}, {0, 10, 1});
+    bench.run.applyCodes({120, 150, 180});
+    const double peak = bench.run.currentReading(true).drop;
+    const long reads = objective.readCount();
+    bench.run.relaxedPolish();
+    EXPECT_EQ(bench.run.codes(), (std::vector<double>{120, 150, 180}));
+    EXPECT_DOUBLE_EQ(bench.run.currentReading(true).drop, peak);
+    // both ways for the one inner ring, each a step and two end-ring fits
+    EXPECT_LE(objective.readCount() - reads, 2 * (1 + 2 * 3));
+}
+
+TEST(FastStages, RelaxedPolishSkipsRingsThatHardlyPullTheEndRings) {
+    // stuck as above, but the design says a code of ring 1 moves neither end
+    // ring's best setting by a code (or no design is known): nothing to try
+    PulledEndRings objective({120, 150, 180}, 10.0);
+    FastOptions options;
+    options.heater.law = FastOptions::HeaterLaw::Power;
+    for (const bool designKnown : {true, false}) {
+        StageBench bench(objective, options);
+        bench.run.setSlopesRad(std::vector<double>(3, PulledEndRings::kSlopeRad));
+        if (designKnown) bench.run.setEndPulls({1, 0.5, 0}, {0, 0.5, 1});
+        bench.run.applyCodes({126, 151, 186});
+        bench.run.currentReading(true);
+        const long reads = objective.readCount();
+        bench.run.relaxedPolish();
+        EXPECT_EQ(objective.readCount(), reads) << (designKnown ? "weak pull" : "no design");
+        EXPECT_EQ(bench.run.codes(), (std::vector<double>{126, 151, 186}));
+    }
 }
 
 TEST(FastStages, RecentringWaitsForAMeasuredSlope) {

@@ -102,6 +102,34 @@ TEST(FilterModel, AlignedHalfWidthOfOneRingIsTheClosedForm) {
     EXPECT_NEAR(FilterResponse(d).alignedHalfWidthRad(0), w, 1e-9);
 }
 
+TEST(FilterModel, AlignedDropCurvatureOfOneRingIsTheClosedForm) {
+    // |drop|^2 = P / (1 + g^2 - 2 g cos phi): at phi = 0 its second
+    // derivative is -2 g P / (1 - g)^4 = -2 g peak / (1 - g)^2.
+    FilterDesign d = loadDesign("paper5");
+    d.kappa = {std::sqrt(0.3), std::sqrt(0.2)};
+    d.lossDbPerCm = 35.0;
+    const FilterResponse response(d);
+    const double g = std::sqrt(1 - 0.3) * std::sqrt(1 - 0.2) * d.roundTripAmplitude();
+    const double expected = -2 * g * response.alignedDropPower() / ((1 - g) * (1 - g));
+    EXPECT_NEAR(response.alignedDropCurvature(0, 0), expected, 1e-5 * std::fabs(expected));
+}
+
+TEST(FilterModel, AlignedDropCurvaturePredictsTheDropNearAlignment) {
+    // peak + 1/2 d'Hd to third order in a small detuning d of every ring
+    const FilterResponse response(loadDesign("paper5"));
+    const int n = response.ringCount();
+    const std::vector<double> d{0.004, -0.003, 0.002, 0.005, -0.001};
+    double predicted = response.alignedDropPower();
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            EXPECT_NEAR(response.alignedDropCurvature(i, j), response.alignedDropCurvature(j, i), 1e-9);
+            predicted += 0.5 * d[i] * d[j] * response.alignedDropCurvature(i, j);
+        }
+    const double loss = response.alignedDropPower() - response.dropPower(d);
+    EXPECT_GT(loss, 0.0);
+    EXPECT_NEAR(response.alignedDropPower() - predicted, loss, 0.01 * loss);
+}
+
 TEST(FilterModel, PassFeatureHalfWidthOfOneRingIsTheClosedForm) {
     // |thru|^2 = (t0^2 + (t1 a)^2 - 2 t0 t1 a cos phi) / (1 + g^2 - 2 g cos phi),
     // g = t0 t1 a: halfway between its values at 0 and pi where cos w solves
