@@ -28,6 +28,7 @@ json alignmentParametersJson(const AlignmentOptions& options) {
                      {"max_cycles", options.fast.cycles.maxCycles},
                      {"max_joint_steps", options.fast.joint.maxSteps},
                      {"max_polish_passes", options.fast.polish.maxPasses},
+                     {"polish_relax_end_rings", options.fast.polish.relaxEndRings},
                      {"retry_after_reads_per_ring", options.fast.retry.afterReadsPerRing},
                      {"retry_home_drive_fractions", options.fast.retry.homeDriveFractions}};
     return p;
