@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 
 #include "chip_station.hpp"
@@ -133,6 +134,19 @@ private:
     std::vector<double> codes_;
 };
 
+// A stage bench on PulledEndRings: power law, the slopes known, and the
+// design's end-ring pulls through ring 1 as given (none: no design).
+void knowPulledRings(StageBench& bench, std::optional<double> pull) {
+    bench.run.setSlopesRad(std::vector<double>(3, PulledEndRings::kSlopeRad));
+    if (pull) bench.run.setEndPulls({1, *pull, 0}, {0, *pull, 1});
+}
+
+FastOptions powerLawOptions() {
+    FastOptions options;
+    options.heater.law = FastOptions::HeaterLaw::Power;
+    return options;
+}
+
 }  // namespace
 
 TEST(FastStages, EdgeEscapeTakesARingPastTheTopOntoItsAlias) {
@@ -243,11 +257,8 @@ TEST(FastStages, RelaxedPolishStepsTheInnerRingWithTheEndRingsRetuned) {
     // single-code step and the common step read lower, so the grid polish
     // stays there; stepping the inner ring with the end rings re-tuned does not.
     PulledEndRings objective({120, 150, 180}, 10.0);
-    FastOptions options;
-    options.heater.law = FastOptions::HeaterLaw::Power;
-    StageBench bench(objective, options);
-    bench.run.setSlopesRad(std::vector<double>(3, PulledEndRings::kSlopeRad));
-    bench.run.setEndPulls({1, 10, 0}, {0, 10, 1});  // as a design with this pull gives them
+    StageBench bench(objective, powerLawOptions());
+    knowPulledRings(bench, 10.0);  // as a design with this pull gives them
     // ring 1 at 151; the end rings where their phase cancels its pull
     std::vector<double> stuck{0, 151, 0};
     objective.setCodes(stuck);
@@ -271,11 +282,8 @@ TEST(FastStages, RelaxedPolishStepsTheInnerRingWithTheEndRingsRetuned) {
 
 TEST(FastStages, RelaxedPolishLeavesTheGridPeakWhereItIs) {
     PulledEndRings objective({120, 150, 180}, 10.0);
-    FastOptions options;
-    options.heater.law = FastOptions::HeaterLaw::Power;
-    StageBench bench(objective, options);
-    bench.run.setSlopesRad(std::vector<double>(3, PulledEndRings::kSlopeRad));
-    bench.run.setEndPulls({1, 10, 0}, {0, 10, 1});
+    StageBench bench(objective, powerLawOptions());
+    knowPulledRings(bench, 10.0);
     bench.run.applyCodes({120, 150, 180});
     const double peak = bench.run.currentReading(true).drop;
     const long reads = objective.readCount();
@@ -290,12 +298,9 @@ TEST(FastStages, RelaxedPolishSkipsRingsThatHardlyPullTheEndRings) {
     // stuck as above, but the design says a code of ring 1 moves neither end
     // ring's best setting by a code (or no design is known): nothing to try
     PulledEndRings objective({120, 150, 180}, 10.0);
-    FastOptions options;
-    options.heater.law = FastOptions::HeaterLaw::Power;
     for (const bool designKnown : {true, false}) {
-        StageBench bench(objective, options);
-        bench.run.setSlopesRad(std::vector<double>(3, PulledEndRings::kSlopeRad));
-        if (designKnown) bench.run.setEndPulls({1, 0.5, 0}, {0, 0.5, 1});
+        StageBench bench(objective, powerLawOptions());
+        knowPulledRings(bench, designKnown ? std::optional<double>(0.5) : std::nullopt);
         bench.run.applyCodes({126, 151, 186});
         bench.run.currentReading(true);
         const long reads = objective.readCount();
