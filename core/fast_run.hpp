@@ -287,8 +287,8 @@ private:
     // model stage: the design's model and every reading of the attempt
     std::optional<FilterModel> model_;
     std::vector<ModelObservation> observations_;
-    double modelPeakDrop_ = 0;
-    bool slopesSwept_ = false;  // every ring's slope fitted from its own sweep  // the fitted chip's aligned drop, in reading units
+    double modelPeakDrop_ = 0;  // the fitted chip's aligned drop, in reading units
+    bool slopesSwept_ = false;  // every ring's slope fitted from its own sweep
 };
 
 // The middle value (the upper of the two middle ones for an even count).
