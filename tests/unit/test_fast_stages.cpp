@@ -83,7 +83,16 @@ public:
     Reading read() override {
         checkAbort();
         double drop = 1;
-        for (size_t i = 0; i < resonance_.size(); ++i) drop /= 1 + std::pow(std::sin(phaseRad(i) / 2) / std::sin(width_ / 2), 2);
+        for (size_t i = 0; i < resonance_.size(); ++i) drop *= lineFraction(phaseRad(i), width_);
+        return recorded(drop);
+    }
+
+protected:
+    // One ring's line: the fraction of the peak drop it passes at this phase.
+    static double lineFraction(double phaseRad, double halfWidthRad) {
+        return 1 / (1 + std::pow(std::sin(phaseRad / 2) / std::sin(halfWidthRad / 2), 2));
+    }
+    Reading recorded(double drop) {
         const Reading r{drop, 1.0 - drop};
         recordRead(codes_, r);
         return r;
@@ -95,49 +104,36 @@ private:
     std::vector<double> codes_;
 };
 
-// Three rings under the power law whose end rings are pulled by the inner
-// one, as a series-coupled filter's bus-loaded end rings are by their
-// neighbours: each end ring's best phase moves by `pull` times the inner
-// ring's detuning. The inner line is narrow (one code costs more than half
-// the drop), the end lines wide.
-class PulledEndRings : public Objective {
+// Three PeriodicRings (a period in 0.6 of full drive) whose end rings are
+// pulled by the inner one, as a series-coupled filter's bus-loaded end rings
+// are by their neighbours: each end ring's best phase moves by `pull` times
+// the inner ring's detuning. Resonances at the given codes; the inner line is
+// narrow (one code costs more than half the drop), the end lines wide.
+class PulledEndRings : public PeriodicRings {
 public:
-    PulledEndRings(std::vector<double> resonanceCode, double pull)
-        : resonance_(std::move(resonanceCode)), pull_(pull), codes_(3, 0.0) {}
-    static constexpr double kSlopeRad = 2 * M_PI / 0.6;  // a period in 0.6 of full drive
-    int ringCount() const override { return 3; }
-    double codeMax() const override { return 255; }
-    bool integerCodes() const override { return true; }
-    void setCodes(const std::vector<double>& c) override {
-        for (size_t i = 0; i < c.size(); ++i) codes_[i] = std::clamp(std::round(c[i]), 0.0, 255.0);
-    }
-    std::vector<double> codes() const override { return codes_; }
-    double ownPhaseRad(size_t ring) const {
-        const double drive = std::pow(codes_[ring] / 255.0, 2), resonance = std::pow(resonance_[ring] / 255.0, 2);
-        return wrapPhase(kSlopeRad * (drive - resonance));
-    }
+    PulledEndRings(const std::vector<double>& resonanceCode, double pull)
+        : PeriodicRings(drives(resonanceCode), 0.6, kInnerHalfWidthRad), pull_(pull) {}
     Reading read() override {
         checkAbort();
-        const double inner = ownPhaseRad(1);
-        const double phase[3] = {ownPhaseRad(0) - pull_ * inner, inner, ownPhaseRad(2) - pull_ * inner};
-        const double halfWidth[3] = {0.5, 0.04, 0.5};
-        double drop = 1;
-        for (int i = 0; i < 3; ++i) drop /= 1 + std::pow(std::sin(phase[i] / 2) / std::sin(halfWidth[i] / 2), 2);
-        const Reading r{drop, 1.0 - drop};
-        recordRead(codes_, r);
-        return r;
+        const double inner = phaseRad(1);
+        return recorded(lineFraction(phaseRad(0) - pull_ * inner, kEndHalfWidthRad) *
+                        lineFraction(inner, kInnerHalfWidthRad) *
+                        lineFraction(phaseRad(2) - pull_ * inner, kEndHalfWidthRad));
     }
 
 private:
-    std::vector<double> resonance_;
+    static constexpr double kInnerHalfWidthRad = 0.04, kEndHalfWidthRad = 0.5;
+    static std::vector<double> drives(std::vector<double> codes) {
+        for (double& c : codes) c = std::pow(c / 255.0, 2);
+        return codes;
+    }
     double pull_;
-    std::vector<double> codes_;
 };
 
 // A stage bench on PulledEndRings: power law, the slopes known, and the
 // design's end-ring pulls through ring 1 as given (none: no design).
-void knowPulledRings(StageBench& bench, std::optional<double> pull) {
-    bench.run.setSlopesRad(std::vector<double>(3, PulledEndRings::kSlopeRad));
+void knowPulledRings(StageBench& bench, const PulledEndRings& objective, std::optional<double> pull) {
+    bench.run.setSlopesRad(std::vector<double>(3, objective.slopeRad()));
     if (pull) bench.run.setEndPulls({1, *pull, 0}, {0, *pull, 1});
 }
 
@@ -258,14 +254,14 @@ TEST(FastStages, RelaxedPolishStepsTheInnerRingWithTheEndRingsRetuned) {
     // stays there; stepping the inner ring with the end rings re-tuned does not.
     PulledEndRings objective({120, 150, 180}, 10.0);
     StageBench bench(objective, powerLawOptions());
-    knowPulledRings(bench, 10.0);  // as a design with this pull gives them
+    knowPulledRings(bench, objective, 10.0);  // as a design with this pull gives them
     // ring 1 at 151; the end rings where their phase cancels its pull
     std::vector<double> stuck{0, 151, 0};
     objective.setCodes(stuck);
-    const double pulled = 10.0 * objective.ownPhaseRad(1);
+    const double pulled = 10.0 * objective.phaseRad(1);
     for (int end : {0, 2}) {
         const double resonance = std::pow((end == 0 ? 120 : 180) / 255.0, 2);
-        stuck[end] = std::round(255 * std::sqrt(resonance + pulled / PulledEndRings::kSlopeRad));
+        stuck[end] = std::round(255 * std::sqrt(resonance + pulled / objective.slopeRad()));
     }
     bench.run.applyCodes(stuck);
     const double stuckDrop = bench.run.currentReading(true).drop;
@@ -283,7 +279,7 @@ TEST(FastStages, RelaxedPolishStepsTheInnerRingWithTheEndRingsRetuned) {
 TEST(FastStages, RelaxedPolishLeavesTheGridPeakWhereItIs) {
     PulledEndRings objective({120, 150, 180}, 10.0);
     StageBench bench(objective, powerLawOptions());
-    knowPulledRings(bench, 10.0);
+    knowPulledRings(bench, objective, 10.0);
     bench.run.applyCodes({120, 150, 180});
     const double peak = bench.run.currentReading(true).drop;
     const long reads = objective.readCount();
@@ -300,7 +296,7 @@ TEST(FastStages, RelaxedPolishSkipsRingsThatHardlyPullTheEndRings) {
     PulledEndRings objective({120, 150, 180}, 10.0);
     for (const bool designKnown : {true, false}) {
         StageBench bench(objective, powerLawOptions());
-        knowPulledRings(bench, designKnown ? std::optional<double>(0.5) : std::nullopt);
+        knowPulledRings(bench, objective, designKnown ? std::optional<double>(0.5) : std::nullopt);
         bench.run.applyCodes({126, 151, 186});
         bench.run.currentReading(true);
         const long reads = objective.readCount();
