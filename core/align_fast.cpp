@@ -36,6 +36,11 @@ void FastRun::run(const std::vector<double>& startCodes) {
         relaxedPolish();
         endStage();
     }
+    if (power_ && integer_ && opt_.polish.curvatureSteps && designLogCurvature_.size() > 0) {
+        beginStage("curvature-polish");
+        curvaturePolish();
+        endStage();
+    }
     finish();
 }
 

@@ -179,6 +179,15 @@ struct FastOptions {
         // judged, where the design's pull moves an end ring's best setting by
         // more than a code per code of that ring (FastRun::relaxedPolish).
         bool relaxEndRings = true;
+        // Hardware with the design known, once at the end of the run after
+        // the relaxed polish (FastRun::curvaturePolish): the drop's slope and
+        // curvature along each ring (a code either way), the design's
+        // curvature for how the rings pull on each other, and the grid points
+        // nearest the peak they predict read in turn, this many per pass,
+        // with every ring within curvatureRadiusCodes of where the pass began.
+        bool curvatureSteps = true;
+        int curvatureCandidates = 3;
+        double curvatureRadiusCodes = 2.0;
     } polish;
 
     // Rings at an end of their range (power law, core/fast_edges.cpp).
@@ -200,9 +209,13 @@ struct FastOptions {
     // alignment (FilterResponse::alignedHalfWidthRad) the attempt stands.
     // A false optimum leaves some ring's line several times wider or
     // narrower; the chip's own differences from its design, tens of percent.
+    // Attempts from different home powers fail together often but not
+    // always (random chips, 1,000 trials: 3 attempts 91.5 %, 6 attempts
+    // 94.1 %, 11 attempts 95.1 %; docs/fast-method.md#retry): six, the
+    // extra ones only on chips where every earlier one failed the check.
     struct Retry {
         int afterReadsPerRing = 40;
-        std::vector<double> homeDriveFractions = {0.2, 0.7};
+        std::vector<double> homeDriveFractions = {0.2, 0.7, 0.35, 0.85, 0.1};
         double widthRatio = 2.0;  // 0: no check, every hard path retries
     } retry;
 

@@ -29,6 +29,7 @@ json alignmentParametersJson(const AlignmentOptions& options) {
                      {"max_joint_steps", options.fast.joint.maxSteps},
                      {"max_polish_passes", options.fast.polish.maxPasses},
                      {"polish_relax_end_rings", options.fast.polish.relaxEndRings},
+                     {"polish_curvature_steps", options.fast.polish.curvatureSteps},
                      {"retry_after_reads_per_ring", options.fast.retry.afterReadsPerRing},
                      {"retry_home_drive_fractions", options.fast.retry.homeDriveFractions}};
     return p;

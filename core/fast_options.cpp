@@ -78,6 +78,9 @@ void validateFastOptions(const FastOptions& o, int ringCount, const std::vector<
     validateCycles(o.cycles);
     validateJoint(o.joint);
     require(o.polish.maxPasses >= 0, "polish.maxPasses must be zero or positive");
+    require(o.polish.curvatureCandidates >= 1, "polish.curvatureCandidates must be at least 1");
+    require(o.polish.curvatureRadiusCodes >= 1 && std::isfinite(o.polish.curvatureRadiusCodes),
+            "polish.curvatureRadiusCodes must be at least 1");
     require(o.edges.recentreMarginRad >= 0 && o.edges.recentreMarginRad < M_PI && o.edges.escapeMarginRad >= 0 &&
                 o.edges.escapeMarginRad < M_PI,
             "edge margins must be in [0, pi) rad");

@@ -36,6 +36,12 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
         }
         designHalfWidthRad_.resize(rings_, M_PI);
         designPassWidthRad_.resize(rings_, M_PI);
+        if (response.ringCount() == rings_) {
+            designLogCurvature_.resize(rings_, rings_);
+            const double peak = response.alignedDropPower();
+            for (int i = 0; i < rings_; ++i)
+                for (int j = 0; j < rings_; ++j) designLogCurvature_(i, j) = response.alignedDropCurvature(i, j) / peak;
+        }
         if (response.ringCount() == rings_ && rings_ >= 3) {
             for (int end : {0, rings_ - 1}) {
                 std::vector<double>& pull = designEndPull_[end == 0 ? 0 : 1];
@@ -53,6 +59,7 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
             attemptBestCodes_ = applied;
         }
         if (model_) observations_.push_back(observation(applied, r));
+        if (integer_) readings_[applied] = r;
     });
 }
 
@@ -76,6 +83,13 @@ Reading FastRun::readAt(const std::vector<double>& codes, std::vector<double>* a
     const Reading r = obj_.read();
     if (applied) *applied = std::move(actual);
     return r;
+}
+
+Reading FastRun::recallOrRead(const std::vector<double>& codes, std::vector<double>* applied) {
+    const auto known = readings_.find(codes);
+    if (known == readings_.end()) return readAt(codes, applied);
+    if (applied) *applied = codes;
+    return known->second;
 }
 
 // The highest setting ring `ring` can take (the station's limit), found

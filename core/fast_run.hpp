@@ -7,6 +7,7 @@
 //   drop cycles    core/fast_drop_cycles.cpp    dropCycles()
 //   joint step     core/fast_joint_step.cpp     jointStage()
 //   grid polish    core/fast_polish.cpp         polish(), relaxedPolish()
+//                  core/fast_curvature_polish.cpp  curvaturePolish()
 //   edges          core/fast_edges.cpp          recentreEdges(), escapeEdges()
 //   model          core/fast_model_stage.cpp    modelStage()
 //   retry          core/align_fast.cpp          run()
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +49,10 @@ public:
     // From the current setting: inner rings' single-code steps with the end
     // rings re-tuned after each (Polish::relaxEndRings); 3 rings or more.
     void relaxedPolish();
+    // From the current setting, with the design's curvature known: the drop's
+    // slope along every ring (a code either way), the peak the curvature puts
+    // there, and the grid points nearest it read in turn; until none gains.
+    void curvaturePolish();
     bool recentreEdges();
     void escapeEdges();
     // Continuous settings: every ring moved by one phase to the passband's centre.
@@ -71,6 +77,8 @@ public:
         designEndPull_[0] = std::move(firstRing);
         designEndPull_[1] = std::move(lastRing);
     }
+    // The design's log-drop curvature at alignment (designLogCurvature_), for a stage run alone.
+    void setDesignCurvature(Eigen::MatrixXd logCurvature) { designLogCurvature_ = std::move(logCurvature); }
     bool powerLaw() const { return power_; }
     // Applies settings; the next currentReading() reads them.
     void applyCodes(const std::vector<double>& codes);
@@ -122,6 +130,8 @@ private:
 
     // Applies settings and reads; returns the applied settings' reading.
     Reading readAt(const std::vector<double>& codes, std::vector<double>* applied = nullptr);
+    // The run's earlier reading at exactly these settings, or a new one.
+    Reading recallOrRead(const std::vector<double>& codes, std::vector<double>* applied = nullptr);
     // The highest setting ring `ring` can take (the station's limit), found without a reading.
     double topSetting(int ring);
     // An on-board sweep of ring `ring` (others held) over first..last by step;
@@ -265,6 +275,9 @@ private:
     // moves per phase of ring i at alignment, -H(end, i) / H(end, end) of
     // the aligned drop ([0]: the first ring, [1]: the last; NaN: no maximum there).
     std::vector<double> designEndPull_[2];
+    std::map<std::vector<double>, Reading> readings_;  // every reading of the run, by its settings
+    // With a design: the curvature of the log drop at alignment, per rad^2.
+    Eigen::MatrixXd designLogCurvature_;
     std::vector<double> designPassWidthRad_;  // the through feature's half-width in the pass (with a design)
     // Heater slopes fitted to coarse sweeps that showed one feature
     // (noteSweptSlope): they set later sweeps' density, nothing else.
@@ -290,6 +303,11 @@ private:
     double modelPeakDrop_ = 0;  // the fitted chip's aligned drop, in reading units
     bool slopesSwept_ = false;  // every ring's slope fitted from its own sweep
 };
+
+// The `count` integer points nearest `centre` in the metric (positive
+// definite), nearest first; none when the metric is not.
+std::vector<std::vector<double>> nearestGridPoints(const Eigen::MatrixXd& metric, const Eigen::VectorXd& centre,
+                                                   int count);
 
 // The middle value (the upper of the two middle ones for an even count).
 double upperMedian(std::vector<double> values);

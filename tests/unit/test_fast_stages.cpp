@@ -104,6 +104,12 @@ private:
     std::vector<double> codes_;
 };
 
+// Heater drives (code / 255)^2 of the given codes.
+std::vector<double> drivesOfCodes(std::vector<double> codes) {
+    for (double& c : codes) c = std::pow(c / 255.0, 2);
+    return codes;
+}
+
 // Three PeriodicRings (a period in 0.6 of full drive) whose end rings are
 // pulled by the inner one, as a series-coupled filter's bus-loaded end rings
 // are by their neighbours: each end ring's best phase moves by `pull` times
@@ -112,7 +118,7 @@ private:
 class PulledEndRings : public PeriodicRings {
 public:
     PulledEndRings(const std::vector<double>& resonanceCode, double pull)
-        : PeriodicRings(drives(resonanceCode), 0.6, kInnerHalfWidthRad), pull_(pull) {}
+        : PeriodicRings(drivesOfCodes(resonanceCode), 0.6, kInnerHalfWidthRad), pull_(pull) {}
     Reading read() override {
         checkAbort();
         const double inner = phaseRad(1);
@@ -123,12 +129,49 @@ public:
 
 private:
     static constexpr double kInnerHalfWidthRad = 0.04, kEndHalfWidthRad = 0.5;
-    static std::vector<double> drives(std::vector<double> codes) {
-        for (double& c : codes) c = std::pow(c / 255.0, 2);
-        return codes;
-    }
     double pull_;
 };
+
+// PeriodicRings (a period in 0.6 of full drive) whose log drop is the
+// quadratic 1/2 e^T H e of the rings' phase errors e, as a filter's drop is
+// near its aligned peak; `dropAt` gives it without a reading.
+class QuadraticRings : public PeriodicRings {
+public:
+    QuadraticRings(const std::vector<double>& resonanceCode, Eigen::MatrixXd logCurvature)
+        : PeriodicRings(drivesOfCodes(resonanceCode), 0.6, 0.1), curvature_(std::move(logCurvature)) {}
+    Reading read() override {
+        checkAbort();
+        return recorded(dropHere());
+    }
+    double dropAt(const std::vector<double>& codes) {
+        const std::vector<double> before = this->codes();
+        setCodes(codes);
+        const double drop = dropHere();
+        setCodes(before);
+        return drop;
+    }
+
+private:
+    double dropHere() const {
+        Eigen::VectorXd e(ringCount());
+        for (int i = 0; i < ringCount(); ++i) e[i] = phaseRad(i);
+        return std::exp(0.5 * e.dot(curvature_ * e));
+    }
+    Eigen::MatrixXd curvature_;
+};
+
+// The aligned drop's log curvature of a random flat design of `rings` rings
+// (its end rings loaded by the bus, pulled by their neighbours).
+Eigen::MatrixXd designLogCurvature(int rings, std::uint64_t seed) {
+    RandomDesignRanges ranges;
+    ranges.minRings = ranges.maxRings = rings;
+    ranges.chebyshevFraction = 0;
+    const FilterResponse response(randomDesign(seed, ranges).design);
+    Eigen::MatrixXd h(rings, rings);
+    for (int i = 0; i < rings; ++i)
+        for (int j = 0; j < rings; ++j) h(i, j) = response.alignedDropCurvature(i, j) / response.alignedDropPower();
+    return h;
+}
 
 // A stage bench on PulledEndRings: power law, the slopes known, and the
 // design's end-ring pulls through ring 1 as given (none: no design).
@@ -306,6 +349,110 @@ TEST(FastStages, RelaxedPolishSkipsRingsThatHardlyPullTheEndRings) {
     }
 }
 
+TEST(FastStages, NearestGridPointsAreTheNearestInTheMetric) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int n = 1; n <= 4; ++n)
+        for (int round = 0; round < 20; ++round) {
+            Eigen::MatrixXd a(n, n);
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) a(i, j) = u(rng);
+            // positive definite, some nearly singular along one direction
+            const Eigen::MatrixXd metric = a * a.transpose() + 1e-2 * Eigen::MatrixXd::Identity(n, n);
+            Eigen::VectorXd centre(n);
+            for (int i = 0; i < n; ++i) centre[i] = 3 * u(rng);
+            auto cost = [&](const std::vector<double>& p) {
+                Eigen::VectorXd d(n);
+                for (int i = 0; i < n; ++i) d[i] = p[i] - centre[i];
+                return d.dot(metric * d);
+            };
+            // every integer point of a box wide enough to hold the five nearest
+            std::vector<double> all;
+            const int half = 12;
+            long total = 1;
+            for (int i = 0; i < n; ++i) total *= 2 * half + 1;
+            for (long m = 0; m < total; ++m) {
+                std::vector<double> p(n);
+                long q = m;
+                for (int i = 0; i < n; ++i, q /= 2 * half + 1) p[i] = std::round(centre[i]) + q % (2 * half + 1) - half;
+                all.push_back(cost(p));
+            }
+            std::sort(all.begin(), all.end());
+            const std::vector<std::vector<double>> nearest = nearestGridPoints(metric, centre, 5);
+            ASSERT_EQ(nearest.size(), 5u);
+            for (size_t k = 0; k < nearest.size(); ++k) EXPECT_NEAR(cost(nearest[k]), all[k], 1e-9 * (1 + all[k]));
+        }
+    EXPECT_TRUE(nearestGridPoints(-Eigen::MatrixXd::Identity(2, 2), Eigen::VectorXd::Zero(2), 3).empty())
+        << "no nearest points in a metric that is not one";
+}
+
+// A seven-ring wide-band design's curvature, the run's heater slopes 25 %
+// off the chip's (as a borrowed slope can be): from grid states where every
+// single-code step reads lower, the curvature polish reaches the best grid
+// point around them.
+TEST(FastStages, CurvaturePolishLeavesGridStatesThatSingleCodeStepsAreStuckIn) {
+    const Eigen::MatrixXd h = designLogCurvature(7, 11);
+    const std::vector<double> resonance{150, 170, 190, 160, 180, 200, 175};
+    QuadraticRings objective(resonance, h);
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<int> offset(-3, 3);
+    int stuck = 0, freed = 0;
+    for (int start = 0; start < 30; ++start) {
+        StageBench bench(objective, powerLawOptions());
+        bench.run.setSlopesRad(std::vector<double>(7, 1.25 * objective.slopeRad()));
+        bench.run.setDesignCurvature(h);
+        std::vector<double> codes = resonance;
+        for (double& c : codes) c += offset(rng);
+        bench.run.applyCodes(codes);
+        bench.run.currentReading(true);
+        bench.run.polish();
+        const std::vector<double> polished = bench.run.codes();
+        const double polishedDrop = objective.dropAt(polished);
+        // the best grid point within two codes of every ring
+        double best = 0;
+        for (long m = 0; m < 78125; ++m) {
+            std::vector<double> c = polished;
+            long q = m;
+            for (int i = 0; i < 7; ++i, q /= 5) c[i] += q % 5 - 2;
+            best = std::max(best, objective.dropAt(c));
+        }
+        if (polishedDrop > (1 - 1e-3) * best) continue;
+        ++stuck;
+        bench.run.curvaturePolish();
+        const double drop = objective.dropAt(bench.run.codes());
+        EXPECT_GE(drop, polishedDrop);
+        if (drop >= (1 - 1e-3) * best) ++freed;
+        EXPECT_EQ(objective.codes(), bench.run.codes());
+    }
+    ASSERT_GE(stuck, 5) << "the grid polish should stall short of the grid's best from some of these starts";
+    EXPECT_GE(freed, stuck - 1) << freed << " of " << stuck << " stuck states freed";
+}
+
+TEST(FastStages, CurvaturePolishReadsLittleAtTheGridPeak) {
+    const Eigen::MatrixXd h = designLogCurvature(4, 5);
+    const std::vector<double> resonance{120, 200, 140, 180};
+    QuadraticRings objective(resonance, h);
+    StageBench bench(objective, powerLawOptions());
+    bench.run.setSlopesRad(std::vector<double>(4, objective.slopeRad()));
+    bench.run.setDesignCurvature(h);
+    bench.run.applyCodes(resonance);
+    const double peak = bench.run.currentReading(true).drop;
+    const long reads = objective.readCount();
+    bench.run.curvaturePolish();
+    EXPECT_EQ(bench.run.codes(), resonance);
+    EXPECT_DOUBLE_EQ(bench.run.currentReading(true).drop, peak);
+    // a code either way per ring, then the candidates
+    EXPECT_LE(objective.readCount() - reads, 2 * 4 + FastOptions{}.polish.curvatureCandidates);
+
+    StageBench noDesign(objective, powerLawOptions());
+    noDesign.run.setSlopesRad(std::vector<double>(4, objective.slopeRad()));
+    noDesign.run.applyCodes({121, 199, 140, 181});
+    noDesign.run.currentReading(true);
+    const long before = objective.readCount();
+    noDesign.run.curvaturePolish();
+    EXPECT_EQ(objective.readCount(), before) << "without the design's curvature there is nothing to predict with";
+}
+
 TEST(FastStages, RecentringWaitsForAMeasuredSlope) {
     // power law before any pass: a ring at the top code has no known alias
     GridPeak objective({100, 100});
@@ -331,6 +478,8 @@ TEST(FastStages, OptionsOutOfRangeAreRejected) {
     rejects([](FastOptions& o) { o.cycles.probeOffsetKnownSlopeRad = 4.0; });
     rejects([](FastOptions& o) { o.joint.probeUnknownSlopeRad = 0; });
     rejects([](FastOptions& o) { o.retry.homeDriveFractions = {0.5, 1.2}; });
+    rejects([](FastOptions& o) { o.polish.curvatureCandidates = 0; });
+    rejects([](FastOptions& o) { o.polish.curvatureRadiusCodes = 0.5; });
     rejects([](FastOptions& o) { o.heater.maxFullScalePhaseRad = 1.0; });
     rejects([](FastOptions& o) { o.through.minCoarseSamples = 4; });
     rejects([](FastOptions& o) { o.through.coarseSpacingHalfWidths = 0; });
