@@ -36,7 +36,7 @@ void FastRun::run(const std::vector<double>& startCodes) {
         relaxedPolish();
         endStage();
     }
-    if (power_ && integer_ && opt_.polish.curvatureSteps && designLogCurvature_.size() > 0) {
+    if (power_ && integer_ && opt_.polish.curvatureSteps && designLogCurvature_.rows() == rings_) {
         beginStage("curvature-polish");
         curvaturePolish();
         endStage();
@@ -46,6 +46,7 @@ void FastRun::run(const std::vector<double>& startCodes) {
 
 void FastRun::attempt(const std::vector<double>& startCodes, double homeDriveFraction) {
     attemptBestCodes_.clear();
+    readings_.clear();  // recalled only within the attempt, on a chip that can drift
     lastFineRing_ = -1;
     observations_.clear();
     haveJointHessian_ = false;

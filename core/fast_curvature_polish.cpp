@@ -19,8 +19,9 @@ namespace ringalign::fast_detail {
 std::vector<std::vector<double>> nearestGridPoints(const Eigen::MatrixXd& metric, const Eigen::VectorXd& centre,
                                                    int count) {
     const int n = static_cast<int>(centre.size());
+    if (n == 0 || count <= 0 || !centre.allFinite() || !metric.allFinite()) return {};
     const Eigen::LLT<Eigen::MatrixXd> llt(metric);
-    if (n == 0 || count <= 0 || llt.info() != Eigen::Success) return {};
+    if (llt.info() != Eigen::Success) return {};
     const Eigen::MatrixXd r = llt.matrixU();  // metric = r^T r
     struct Found {
         double cost;
@@ -59,7 +60,7 @@ std::vector<std::vector<double>> nearestGridPoints(const Eigen::MatrixXd& metric
 }
 
 void FastRun::curvaturePolish() {
-    if (designLogCurvature_.rows() != rings_ || rings_ == 0) return;
+    if (designLogCurvature_.rows() != rings_ || rings_ == 0) return;  // no design: nothing to predict with
     // The design's curvature normalised by its diagonal: how the rings pull
     // on each other, which a chip's coupler errors barely move. The diagonal
     // itself (a ring's line width against its code step, which the heater's

@@ -42,12 +42,12 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
             for (int i = 0; i < rings_; ++i)
                 for (int j = 0; j < rings_; ++j) designLogCurvature_(i, j) = response.alignedDropCurvature(i, j) / peak;
         }
-        if (response.ringCount() == rings_ && rings_ >= 3) {
+        if (designLogCurvature_.size() > 0 && rings_ >= 3) {
             for (int end : {0, rings_ - 1}) {
                 std::vector<double>& pull = designEndPull_[end == 0 ? 0 : 1];
-                const double own = response.alignedDropCurvature(end, end);
+                const double own = designLogCurvature_(end, end);
                 for (int ring = 0; ring < rings_; ++ring)
-                    pull.push_back(own < 0 ? -response.alignedDropCurvature(end, ring) / own
+                    pull.push_back(own < 0 ? -designLogCurvature_(end, ring) / own
                                            : std::numeric_limits<double>::quiet_NaN());
             }
         }

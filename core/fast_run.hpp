@@ -130,7 +130,7 @@ private:
 
     // Applies settings and reads; returns the applied settings' reading.
     Reading readAt(const std::vector<double>& codes, std::vector<double>* applied = nullptr);
-    // The run's earlier reading at exactly these settings, or a new one.
+    // The attempt's earlier reading at exactly these settings, or a new one.
     Reading recallOrRead(const std::vector<double>& codes, std::vector<double>* applied = nullptr);
     // The highest setting ring `ring` can take (the station's limit), found without a reading.
     double topSetting(int ring);
@@ -275,7 +275,7 @@ private:
     // moves per phase of ring i at alignment, -H(end, i) / H(end, end) of
     // the aligned drop ([0]: the first ring, [1]: the last; NaN: no maximum there).
     std::vector<double> designEndPull_[2];
-    std::map<std::vector<double>, Reading> readings_;  // every reading of the run, by its settings
+    std::map<std::vector<double>, Reading> readings_;  // every reading since the attempt began, by its settings
     // With a design: the curvature of the log drop at alignment, per rad^2.
     Eigen::MatrixXd designLogCurvature_;
     std::vector<double> designPassWidthRad_;  // the through feature's half-width in the pass (with a design)

@@ -384,6 +384,8 @@ TEST(FastStages, NearestGridPointsAreTheNearestInTheMetric) {
         }
     EXPECT_TRUE(nearestGridPoints(-Eigen::MatrixXd::Identity(2, 2), Eigen::VectorXd::Zero(2), 3).empty())
         << "no nearest points in a metric that is not one";
+    EXPECT_TRUE(nearestGridPoints(Eigen::MatrixXd::Identity(2, 2), Eigen::Vector2d(0.5, NAN), 3).empty())
+        << "nor around a centre that is not a point";
 }
 
 // A seven-ring wide-band design's curvature, the run's heater slopes 25 %
