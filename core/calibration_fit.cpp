@@ -92,7 +92,9 @@ public:
             if (!(d.kappa[k] > 1e-4 && d.kappa[k] < 0.9999)) return false;
         }
         d.lossDbPerCm = in_.design.lossDbPerCm * std::exp(p[lay_.loss()]);
-        if (!std::isfinite(d.lossDbPerCm)) return false;
+        // a loss so high that a round trip passes nothing is no chip either
+        const double amplitude = d.roundTripAmplitude();
+        if (!std::isfinite(d.lossDbPerCm) || !(amplitude > 0.0 && amplitude <= 1.0)) return false;
         const FilterResponse response(d);
         std::vector<double> own(n), phase(n), c(n), s(n);
         const double gDrop = std::exp(p[lay_.gains()]), gThru = std::exp(p[lay_.gains() + 1]);

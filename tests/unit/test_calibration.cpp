@@ -110,6 +110,30 @@ TEST(Calibration, ChipsWithStrongCrosstalk) {
     }
 }
 
+// A five-ring random design at 0.3 crosstalk (seed 103 of bench_calibration):
+// the fit once tried a loss at which a round trip passes nothing, and the
+// filter model it built threw mid-fit. Such a step is outside the physical
+// range like a coupler beyond 1, and is refused as one.
+TEST(Calibration, TheFitNeverLeavesThePhysicalRange) {
+    const RandomDesign d = randomDesign(7, 2, 6);
+    const std::uint64_t seed = 103;
+    const ChipSpec chip = crosstalkChip(seed, d.design, 0.3);
+    ChipStation station(chip, d.design.lambda0Nm, seed * 7 + 1);
+    CalibrationOptions o;
+    o.design = d.design;
+    o.fullScaleV = station.voltageForCode(station.codeMax());
+    FastOptions fast;
+    fast.model.design = d.design;
+    o.fullScalePhaseGuessRad = alignFast(station, fast).fullScalePhaseRad;
+    Calibration cal;
+    ASSERT_NO_THROW(cal = measureCalibration(station, o));
+    ASSERT_EQ(cal.ringCount(), d.design.ringCount());
+    for (int i = 0; i < cal.ringCount(); ++i) {
+        EXPECT_TRUE(std::isfinite(cal.v2piV[i]) && cal.v2piV[i] > 0) << "ring " << i;
+        EXPECT_TRUE(std::isfinite(cal.v2piUncertaintyV[i])) << "ring " << i;
+    }
+}
+
 TEST(Calibration, TruthWithinThreeSigmaAndSigmaGrowsWithNoise) {
     double quietSigma = 0, noisySigma = 0;
     for (std::uint64_t seed : {11u, 12u, 13u}) {
