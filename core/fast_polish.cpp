@@ -81,10 +81,11 @@ void FastRun::relaxedPolish() {
 }
 
 bool FastRun::endFollows(int end, int ring, const std::vector<double>& codes) const {
-    const std::vector<double>& pull = designEndPull_[end == 0 ? 0 : 1];
-    if (pull.empty()) return false;  // no design: no pull known, and the steps cost reads
-    if (std::isnan(pull[ring])) return true;
-    return std::fabs(pull[ring]) * codeStepRad(ring, codes[ring]) > codeStepRad(end, codes[end]);
+    if (designLogCurvature_.rows() != rings_) return false;  // no design: no pull known, and the steps cost reads
+    const double own = designLogCurvature_(end, end);
+    if (!(own < 0)) return true;  // the end ring has no maximum there to be pulled from
+    const double pull = -designLogCurvature_(end, ring) / own;
+    return std::fabs(pull) * codeStepRad(ring, codes[ring]) > codeStepRad(end, codes[end]);
 }
 
 double FastRun::codeStepRad(int ring, double code) const {

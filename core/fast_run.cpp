@@ -36,21 +36,7 @@ FastRun::FastRun(Objective& objective, const FastOptions& options, AlignmentResu
         }
         designHalfWidthRad_.resize(rings_, M_PI);
         designPassWidthRad_.resize(rings_, M_PI);
-        if (response.ringCount() == rings_) {
-            designLogCurvature_.resize(rings_, rings_);
-            const double peak = response.alignedDropPower();
-            for (int i = 0; i < rings_; ++i)
-                for (int j = 0; j < rings_; ++j) designLogCurvature_(i, j) = response.alignedDropCurvature(i, j) / peak;
-        }
-        if (designLogCurvature_.size() > 0 && rings_ >= 3) {
-            for (int end : {0, rings_ - 1}) {
-                std::vector<double>& pull = designEndPull_[end == 0 ? 0 : 1];
-                const double own = designLogCurvature_(end, end);
-                for (int ring = 0; ring < rings_; ++ring)
-                    pull.push_back(own < 0 ? -designLogCurvature_(end, ring) / own
-                                           : std::numeric_limits<double>::quiet_NaN());
-            }
-        }
+        if (response.ringCount() == rings_) designLogCurvature_ = alignedLogDropCurvature(response);
     }
     // The best reading of the attempt under way (the scaffold keeps the run's).
     scaffold_.setReadHook([this](const std::vector<double>& applied, const Reading& r) {
@@ -74,6 +60,15 @@ void FastRun::beginStage(const std::string& name) { scaffold_.beginStage(stagePr
 void FastRun::endStage() {
     const Reading& r = currentReading();
     scaffold_.endStage(codes_, r);
+}
+
+Eigen::MatrixXd alignedLogDropCurvature(const FilterResponse& response) {
+    const int n = response.ringCount();
+    const double peak = response.alignedDropPower();
+    Eigen::MatrixXd h(n, n);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) h(i, j) = response.alignedDropCurvature(i, j) / peak;
+    return h;
 }
 
 // Applies settings and reads; returns the applied settings' reading.

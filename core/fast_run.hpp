@@ -72,11 +72,6 @@ public:
         slopeRad_ = std::move(slopes);
         slopeBasis_.assign(slopeRad_.size(), V2piBasis::Measured);
     }
-    // The design's end-ring pulls (designEndPull_) known beforehand, for a stage run alone.
-    void setEndPulls(std::vector<double> firstRing, std::vector<double> lastRing) {
-        designEndPull_[0] = std::move(firstRing);
-        designEndPull_[1] = std::move(lastRing);
-    }
     // The design's log-drop curvature at alignment (designLogCurvature_), for a stage run alone.
     void setDesignCurvature(Eigen::MatrixXd logCurvature) { designLogCurvature_ = std::move(logCurvature); }
     bool powerLaw() const { return power_; }
@@ -271,12 +266,10 @@ private:
     // (0: not yet); the joint and centring stages scale their probes by it.
     std::vector<double> halfWidthRad_;
     std::vector<double> designHalfWidthRad_;  // the design's at alignment (with a design)
-    // With a design of 3 rings or more: how far each end ring's best phase
-    // moves per phase of ring i at alignment, -H(end, i) / H(end, end) of
-    // the aligned drop ([0]: the first ring, [1]: the last; NaN: no maximum there).
-    std::vector<double> designEndPull_[2];
     std::map<std::vector<double>, Reading> readings_;  // every reading since the attempt began, by its settings
-    // With a design: the curvature of the log drop at alignment, per rad^2.
+    // With a design: the curvature H of the log drop at alignment, per rad^2
+    // (alignedLogDropCurvature). An end ring's best phase moves by
+    // -H(end, i) / H(end, end) per phase of ring i: its pull (endFollows).
     Eigen::MatrixXd designLogCurvature_;
     std::vector<double> designPassWidthRad_;  // the through feature's half-width in the pass (with a design)
     // Heater slopes fitted to coarse sweeps that showed one feature
@@ -303,6 +296,10 @@ private:
     double modelPeakDrop_ = 0;  // the fitted chip's aligned drop, in reading units
     bool slopesSwept_ = false;  // every ring's slope fitted from its own sweep
 };
+
+// The curvature of the log drop at alignment, H(i, j) per rad^2: the aligned
+// drop's second derivatives over its value.
+Eigen::MatrixXd alignedLogDropCurvature(const FilterResponse& response);
 
 // The `count` integer points nearest `centre` in the metric (positive
 // definite), nearest first; none when the metric is not.

@@ -166,18 +166,18 @@ Eigen::MatrixXd designLogCurvature(int rings, std::uint64_t seed) {
     RandomDesignRanges ranges;
     ranges.minRings = ranges.maxRings = rings;
     ranges.chebyshevFraction = 0;
-    const FilterResponse response(randomDesign(seed, ranges).design);
-    Eigen::MatrixXd h(rings, rings);
-    for (int i = 0; i < rings; ++i)
-        for (int j = 0; j < rings; ++j) h(i, j) = response.alignedDropCurvature(i, j) / response.alignedDropPower();
-    return h;
+    return alignedLogDropCurvature(FilterResponse(randomDesign(seed, ranges).design));
 }
 
-// A stage bench on PulledEndRings: power law, the slopes known, and the
-// design's end-ring pulls through ring 1 as given (none: no design).
+// A stage bench on PulledEndRings: power law, the slopes known, and a
+// design curvature whose end rings are pulled through ring 1 as given,
+// -H(end, 1) / H(end, end) = pull (none: no design).
 void knowPulledRings(StageBench& bench, const PulledEndRings& objective, std::optional<double> pull) {
     bench.run.setSlopesRad(std::vector<double>(3, objective.slopeRad()));
-    if (pull) bench.run.setEndPulls({1, *pull, 0}, {0, *pull, 1});
+    if (!pull) return;
+    Eigen::Matrix3d h;
+    h << -1, *pull, 0, *pull, -100, *pull, 0, *pull, -1;
+    bench.run.setDesignCurvature(h);
 }
 
 FastOptions powerLawOptions() {
