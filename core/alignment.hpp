@@ -210,8 +210,8 @@ struct FastOptions {
     // A false optimum leaves some ring's line several times wider or
     // narrower; the chip's own differences from its design, tens of percent.
     // Attempts from different home powers fail together often but not
-    // always (random chips, 1,000 trials: 3 attempts 91.5 %, 6 attempts
-    // 94.1 %, 11 attempts 95.1 %; docs/fast-method.md#retry): six, the
+    // always (random chips, 1,000 trials, traced with a scratch program:
+    // 3 attempts 91.5 %, 6 94.1 %, 11 95.1 %; docs/fast-method.md#retry): six, the
     // extra ones only on chips where every earlier one failed the check.
     struct Retry {
         int afterReadsPerRing = 40;
