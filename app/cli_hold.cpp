@@ -82,6 +82,7 @@ Command addHoldCommand(CLI::App& root) {
                     HoldRunOptions options;
                     options.targetNm = o->targetNm;
                     options.hold.maxReadsPerSecond = o->maxReadsPerSecond;
+                    options.alignment.fast.model.design = o->knownDesign();
                     options.sessionPath = o->sessionPath;
                     options.labels = o->labels;
                     options.profile = o->profileRecord();

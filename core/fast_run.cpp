@@ -62,15 +62,6 @@ void FastRun::endStage() {
     scaffold_.endStage(codes_, r);
 }
 
-Eigen::MatrixXd alignedLogDropCurvature(const FilterResponse& response) {
-    const int n = response.ringCount();
-    const double peak = response.alignedDropPower();
-    Eigen::MatrixXd h(n, n);
-    for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) h(i, j) = response.alignedDropCurvature(i, j) / peak;
-    return h;
-}
-
 // Applies settings and reads; returns the applied settings' reading.
 Reading FastRun::readAt(const std::vector<double>& codes, std::vector<double>* applied) {
     obj_.setCodes(codes);

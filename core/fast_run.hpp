@@ -297,10 +297,6 @@ private:
     bool slopesSwept_ = false;  // every ring's slope fitted from its own sweep
 };
 
-// The curvature of the log drop at alignment, H(i, j) per rad^2: the aligned
-// drop's second derivatives over its value.
-Eigen::MatrixXd alignedLogDropCurvature(const FilterResponse& response);
-
 // The `count` integer points nearest `centre` in the metric (positive
 // definite), nearest first; none when the metric is not.
 std::vector<std::vector<double>> nearestGridPoints(const Eigen::MatrixXd& metric, const Eigen::VectorXd& centre,

@@ -132,4 +132,13 @@ double wrappedPhaseNorm(const std::vector<double>& phasesRad) {
     return std::sqrt(sum);
 }
 
+Eigen::MatrixXd alignedLogDropCurvature(const FilterResponse& response) {
+    const int n = response.ringCount();
+    const double peak = response.alignedDropPower();
+    Eigen::MatrixXd h(n, n);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) h(i, j) = response.alignedDropCurvature(i, j) / peak;
+    return h;
+}
+
 }  // namespace ringalign

@@ -2,6 +2,8 @@
 #include <complex>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "filter_design.hpp"
 
 namespace ringalign {
@@ -90,5 +92,9 @@ inline void FilterResponse::denominator(const double* cosPhi, const double* sinP
 double wrapPhase(double phaseRad);
 // Euclidean norm of the wrapped phases: the paper's ||phi||.
 double wrappedPhaseNorm(const std::vector<double>& phasesRad);
+
+// The curvature of the log drop at alignment, H(i, j) per rad^2: the aligned
+// drop's second derivatives over its value.
+Eigen::MatrixXd alignedLogDropCurvature(const FilterResponse& response);
 
 }  // namespace ringalign

@@ -57,6 +57,15 @@ HoldLoop::HoldLoop(Objective& objective, HoldClock& clock, const HoldOptions& op
                          " heater calibrations given for " + std::to_string(n_) + " rings");
     for (double s : options.fullScalePhaseRad)
         if (!(s > 0 && std::isfinite(s))) throw InputError("hold: heater calibrations must be positive rad");
+    if (options.designLogCurvature.size() > 0) {
+        coupling_ = normalisedCoupling(options.designLogCurvature);
+        if (coupling_.rows() != n_)
+            throw InputError("hold: the design's curvature must be " + std::to_string(n_) + " x " +
+                             std::to_string(n_) + ", finite, with a peak along every ring");
+    }
+    if (options.jointSteps < 0) throw InputError("hold: the joint lock point's steps cannot be negative");
+    fits_.assign(n_, {});
+    fitted_.assign(n_, false);
     codeMax_ = objective.codeMax();
     codeLimit_ = options.codeLimit >= 0 ? std::min(options.codeLimit, codeMax_) : codeMax_;
     driveLimit_ = driveOf(codeLimit_);
@@ -224,8 +233,18 @@ double HoldLoop::fitRing(int i, double probeRad, double maxMoveRad) {
     double move;
     if (fit.ok) {
         halfWidthRad_[i] = 0.8 * halfWidthRad_[i] + 0.2 * std::clamp(fit.halfWidthRad(), 0.01, M_PI);
-        move = std::clamp(wrapPhase(fit.bestPhaseRad() - theta0), -maxMoveRad, maxMoveRad);
+        const double peakMove = wrapPhase(fit.bestPhaseRad() - theta0);
+        move = std::clamp(peakMove, -maxMoveRad, maxMoveRad);
+        // the peak with the others where they are, for the joint lock point (near it only: a quadratic)
+        fitted_[i] = std::fabs(peakMove) <= halfWidthRad_[i];
+        if (fitted_[i]) {
+            fits_[i].peakRad = theta0 + peakMove;
+            fits_[i].contextRad.resize(n_);
+            codes[i] = c0;
+            for (int j = 0; j < n_; ++j) fits_[i].contextRad[j] = slope_[j] * driveOf(codes[j]);
+        }
     } else {  // noise swamped the fit: the best of the three
+        fitted_[i] = false;
         const int best = static_cast<int>(std::max_element(drop.begin(), drop.end()) - drop.begin());
         move = theta[best] - theta0;
     }

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "objective.hpp"
 
 namespace ringalign {
@@ -69,6 +71,12 @@ struct HoldOptions {
     // A neighbour's move after a relock, as a fraction of the jump, is taken
     // as their crosstalk (and applied ahead of the next jump) when below this.
     double maxCrosstalk = 0.2;
+    // The design's log-drop curvature over the rings' phases at alignment
+    // (N x N, from the filter's design; empty: unknown). With it the lock
+    // point is the code-grid point the cycle's ring fits jointly put highest,
+    // not each ring's nearest code (docs/hold.md, "The joint lock point").
+    Eigen::MatrixXd designLogCurvature;
+    int jointSteps = 3;  // one- or two-ring code steps of that search per cycle, at most
     // Lost: the drop below lostFraction of the reference for lostAfterReadsPerRing
     // x N reads in a row. The hold then re-aligns once (fast) and carries on;
     // lost again at once, it ends.

@@ -59,6 +59,7 @@ void HoldLoop::lockCycle() {
     const double startS = clock_.nowS();
     const long readsAtStart = result_.reads;
     jumped_.assign(n_, false);
+    fitted_.assign(n_, false);
     // the wavelength direction first: after a step it may take a few balances
     for (int k = 0; k < 4; ++k)
         if (std::fabs(centreCommon()) < commonWidthRad_ / 3) break;
@@ -68,6 +69,8 @@ void HoldLoop::lockCycle() {
         fitRing(i, ringProbeRad(i), halfWidthRad_[i]);
         keepInRange(i);
     }
+    if (options_.keepGoing && !options_.keepGoing()) return;
+    jointLockPoint();
     // The pair polish when the drift leaves room in the read budget: this
     // cycle's reads at the pace the drift wants must also hold the polish's
     // at the budget's rate (at 3 K/s they would starve the fits).
@@ -120,6 +123,21 @@ void HoldLoop::polishPairs() {
                 break;
             }
         }
+}
+
+void HoldLoop::jointLockPoint() {
+    if (coupling_.rows() != n_ || options_.jointSteps == 0) return;
+    for (int i = 0; i < n_; ++i)
+        if (!fitted_[i] || drive_[i] < 0 || drive_[i] > driveLimit_) return;
+    // each ring's curvature along itself from its measured width: along one
+    // ring 1/drop = A - R cos(delta), so d2 ln(drop) = -R / (A - R) = -1 / (1 - cos hw)
+    std::vector<double> curvature(n_);
+    for (int i = 0; i < n_; ++i) curvature[i] = 1.0 / (1.0 - std::cos(halfWidthRad_[i]));
+    const JointModel model = jointModel(coupling_, curvature, fits_);
+    const std::vector<double> codes = codesFor(drive_);
+    const std::vector<double> best = descendJointModel(model, slope_, codeMax_, codeLimit_, codes, options_.jointSteps);
+    for (int i = 0; i < n_; ++i)
+        if (best[i] != codes[i]) drive_[i] = driveOf(best[i]);
 }
 
 void HoldLoop::keepInRange(int i) {
@@ -202,6 +220,7 @@ bool HoldLoop::moveToAlias(int i, bool upward) {
                 if (x > 0 && x < options_.maxCrosstalk) crosstalk_[j][i] = x;
             }
     }
+    fitted_.assign(n_, false);  // the fits before the jump hold the old branch and period
     paced_ = true;
     lastReadS_ = clock_.nowS();
     objective_.beginStage("hold");

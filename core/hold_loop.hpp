@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "hold.hpp"
+#include "hold_joint.hpp"
 
 namespace ringalign::hold_detail {
 
@@ -44,6 +45,9 @@ private:
     double readIntervalS_ = 0;          // between paced reads: what the drift needs (>= the budget's)
     std::vector<double> driftRate_;     // each ring's drift, drive per second, smoothed over the cycles
     std::vector<bool> jumped_;          // relocked this cycle: its moves are no drift
+    Eigen::MatrixXd coupling_;          // the design's normalised curvature (empty: unknown)
+    std::vector<RingFitRecord> fits_;   // each ring's last fit, this cycle
+    std::vector<bool> fitted_;          // ... and whether it holds one since the cycle began
 
     // One paced read at these codes; counts it and watches for a lost filter.
     double readCodes(const std::vector<double>& codes);
@@ -70,6 +74,8 @@ private:
     double centreCommon();
     void lockCycle();
     void polishPairs();
+    // The cycle's fits jointly (hold_joint.hpp): the lock point to the grid point they put highest.
+    void jointLockPoint();
     // A ring whose drive left its range: to the alias one period away.
     void keepInRange(int ring);
     void relock(int ring, bool upward);

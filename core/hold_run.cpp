@@ -8,6 +8,7 @@
 #include "chip.hpp"
 #include "chip_station.hpp"
 #include "error.hpp"
+#include "filter_response.hpp"
 #include "session.hpp"
 #include "session_result.hpp"
 #include "session_station.hpp"
@@ -167,6 +168,10 @@ HoldRun runHold(Station& station, const HoldRunOptions& o) {
 
     HoldOptions h = o.hold;
     if (h.codeLimit < 0) h.codeLimit = codeLimitOf(station);
+    // the design the alignment knows tells the lock how the rings pull on each other
+    const std::optional<FilterDesign>& design = o.alignment.fast.model.design;
+    if (h.designLogCurvature.size() == 0 && design && design->ringCount() == station.ringCount())
+        h.designLogCurvature = alignedLogDropCurvature(FilterResponse(*design));
     double lockStartS = 0;
     h.lockStarted = [&] {
         lockStartS = clock->nowS();

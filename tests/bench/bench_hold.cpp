@@ -98,6 +98,7 @@ Outcome holdOnce(const Chip& chip, const std::string& drift, double seconds, boo
     HoldRunOptions o;
     o.targetNm = chip.targetNm;
     o.seconds = seconds;
+    o.alignment.fast.model.design = chip.spec.design;  // as `ringalign hold --sim` knows it
     Outcome out;
     long reads = 0, readsAtStep = -1;
     // trace: each step of simulated time is held until the next; a read claims the last one

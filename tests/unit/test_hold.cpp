@@ -7,6 +7,7 @@
 #include "chip.hpp"
 #include "chip_station.hpp"
 #include "drift.hpp"
+#include "error.hpp"
 #include "filter_design.hpp"
 #include "hold_loop.hpp"
 #include "hold_run.hpp"
@@ -142,4 +143,33 @@ TEST(Hold, WaitsBetweenReadsOnTheLockPointAsItStandsNow) {
     EXPECT_GT(waits, 1000);
     EXPECT_GT(moves, 50) << "the lock point moved while the sine drifted";
     EXPECT_EQ(stale, 0) << "waits on a point the loop had left";
+}
+
+TEST(Hold, PutsTheLockPointWhereTheRingFitsJointlyPeak) {
+    // Die D's narrow inner rings: one code of them costs 0.15-0.6 dB, and
+    // each ring's nearest code with the others held is often not the grid's
+    // best. With the design's curvature the cycle's fits choose the lock point together.
+    auto sine = [](int jointSteps) {
+        ChipStation station(demoDie("D"), 1552.0, 7);
+        station.setDrift(parseDriftProfile("sine:5:10"), 11);
+        HoldRunOptions o;
+        o.targetNm = 1552.0;
+        o.seconds = 20;
+        o.alignment.fast.model.design = station.simulatedChip()->spec().design;
+        o.hold.jointSteps = jointSteps;
+        return runHold(station, o);
+    };
+    const HoldRun apart = sine(0), joint = sine(3);
+    ASSERT_TRUE(apart.held());
+    ASSERT_TRUE(joint.held());
+    EXPECT_GT(joint.fractionWithin02Db, apart.fractionWithin02Db + 0.01)
+        << "joint " << joint.fractionWithin02Db << ", each ring apart " << apart.fractionWithin02Db;
+}
+
+TEST(Hold, RefusesADesignCurvatureOfTheWrongSize) {
+    ChipStation station(demoDie("C"), 1550.6, 3);
+    HoldOptions o;
+    o.designLogCurvature = Eigen::MatrixXd::Identity(4, 4) * -1.0;
+    SteadyHoldClock clock;
+    EXPECT_THROW(holdAlignment(station, clock, o), InputError);
 }

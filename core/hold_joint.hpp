@@ -1,0 +1,48 @@
+#pragma once
+// The lock point on the code grid from the rings' fits jointly (docs/hold.md,
+// "The joint lock point"). Each ring's fit finds its best phase with the
+// other rings where they were at that moment; the design's curvature says how
+// the rings pull on each other, so the cycle's fits together give a quadratic
+// model of the log drop over every ring's phase, and the lock point is the
+// grid point the model puts highest rather than each ring's nearest code.
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace ringalign::hold_detail {
+
+// The design's log-drop curvature normalised by its diagonal: the rings'
+// pull on each other, 1 on the diagonal, the chip's own widths apart. Empty
+// when the matrix is not square, not finite, or a diagonal entry is not
+// negative (no peak).
+Eigen::MatrixXd normalisedCoupling(const Eigen::MatrixXd& logCurvature);
+
+// One ring's fit: its best phase (rad), and every ring's phase when it was
+// fitted (its own included, unused).
+struct RingFitRecord {
+    double peakRad = 0;
+    std::vector<double> contextRad;
+};
+
+// The negative log drop as theta^T M theta - 2 b^T theta plus a constant,
+// with M = S C S from the rings' measured curvatures along themselves
+// (S_ii = sqrt(curvature_i)) and the coupling C, and b from the fits: ring i's
+// best phase with the others at its context makes (M theta - b)_i zero there.
+struct JointModel {
+    Eigen::MatrixXd metric;  // M, rad^-2
+    Eigen::VectorXd linear;  // b
+    double at(const Eigen::VectorXd& thetaRad) const {
+        return thetaRad.dot(metric * thetaRad) - 2.0 * linear.dot(thetaRad);
+    }
+};
+JointModel jointModel(const Eigen::MatrixXd& coupling, const std::vector<double>& curvaturePerRad2,
+                      const std::vector<RingFitRecord>& fits);
+
+// Heaters with phase slopeRad_i * (code_i / codeMax)^2. From `codes`, steps of
+// one code on a run of neighbouring rings the same way (one ring to all of
+// them), or on two neighbours opposite, while the model says the drop rises,
+// the best step first, at most maxSteps; codes stay within [0, codeLimit].
+std::vector<double> descendJointModel(const JointModel& model, const std::vector<double>& slopeRad, double codeMax,
+                                      double codeLimit, std::vector<double> codes, int maxSteps);
+
+}  // namespace ringalign::hold_detail
