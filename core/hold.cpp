@@ -305,6 +305,8 @@ void HoldLoop::measureCommonWidth() {
     loss = std::max(loss, 1e-9);
     const double p = std::clamp(std::log(std::max(wider, loss) / loss) / std::log(1.5), 2.0, 2.0 * n_);
     commonGainRad_ = w / (2 * p * loss);
+    commonLossAtWidth_ = loss;
+    commonShapePower_ = p;
     if (std::getenv("HOLD_DEBUG"))
         std::fprintf(stderr, "common width %g rad (narrowest %g), loss %g (target %g), at 1.5w %g, p %g, gain %g\n", w,
                      narrowest, loss, target, wider, p, commonGainRad_);

@@ -106,6 +106,8 @@ struct HoldResult {
     long reads = 0;                        // all reads of the hold, calibration included
     long calibrationReads = 0;
     long lockReads = 0;                    // reads while locked
+    long cycles = 0;                       // lock cycles (each fits every ring once)
+    long commonBalances = 0;               // cycles that balanced the passband's edges
     double seconds = 0;                    // locked, by the clock
     std::vector<RelockEvent> relocks;
     int realignments = 0;

@@ -48,6 +48,7 @@ HoldResult HoldLoop::run() {
 }
 
 void HoldLoop::noteLockReading(double drop) {
+    if (drop < result_.referenceDrop * (1 - commonLossAtWidth_)) lockReadLow_ = true;
     if (drop > 0)
         result_.worstReadingShortfallDb =
             std::max(result_.worstReadingShortfallDb, powerToDb(result_.referenceDrop) - powerToDb(drop));
@@ -60,9 +61,9 @@ void HoldLoop::lockCycle() {
     const long readsAtStart = result_.reads;
     jumped_.assign(n_, false);
     fitted_.assign(n_, false);
-    // the wavelength direction first: after a step it may take a few balances
-    for (int k = 0; k < 4; ++k)
-        if (std::fabs(centreCommon()) < commonWidthRad_ / 3) break;
+    ++result_.cycles;
+    // the wavelength direction first
+    if (commonBalanceDue()) balanceCommonMode();
     for (int i = 0; i < n_; ++i) keepInRange(i);
     for (int i = 0; i < n_; ++i) {
         if (options_.keepGoing && !options_.keepGoing()) return;  // time is up: end within a fit
@@ -96,6 +97,34 @@ void HoldLoop::lockCycle() {
     // drift, few reads (each probe costs a little drop); fast drift, up to the budget.
     const double wanted = fastest > 0 ? finest / 2 / fastest / cycleReads : 1.0;
     readIntervalS_ = std::min(wanted, options_.slowestReadIntervalS);
+}
+
+void HoldLoop::balanceCommonMode() {
+    ++result_.commonBalances;
+    // after a step it may take a few balances
+    double moved = 0;
+    for (int k = 0; k < 4; ++k) {
+        const double m = centreCommon();
+        moved += m;
+        if (std::fabs(m) < commonWidthRad_ / 3) break;
+    }
+    // how fast the centre drifts, from what the balances found: quick to rise, slow to fall
+    const double nowS = clock_.nowS();
+    if (lastBalanceS_ >= 0 && nowS > lastBalanceS_) {
+        const double rate = std::fabs(moved) / (nowS - lastBalanceS_);
+        commonRateRadPerS_ = std::max(rate, 0.8 * commonRateRadPerS_ + 0.2 * rate);
+    }
+    lastBalanceS_ = nowS;
+    lockReadLow_ = false;
+}
+
+bool HoldLoop::commonBalanceDue() const {
+    if (lastBalanceS_ < 0 || lockReadLow_ || !(commonLossAtWidth_ > 0)) return true;
+    // the centre offset that costs a dither's loss: loss grows as offset^p from the edge probes' offset
+    const double tolerance =
+        commonWidthRad_ * std::pow(std::min(ditherLoss() / commonLossAtWidth_, 1.0), 1.0 / commonShapePower_);
+    const double cycleS = readIntervalS_ * (3 * n_ + 2);
+    return commonRateRadPerS_ * (clock_.nowS() - lastBalanceS_ + cycleS) >= tolerance;
 }
 
 void HoldLoop::polishPairs() {
@@ -262,7 +291,10 @@ bool HoldLoop::findAlias(int i, double from, bool upward) {
     for (size_t k = 1; k < sweep.size() && k < settings.size(); ++k)
         if (sweep[k].drop > sweep[best].drop) best = k;
     objective_.setCodes(codesFor(drive_));
-    if (sweep.empty() || sweep[best].drop < options_.lostFraction * result_.referenceDrop)
+    // The jump's heat detunes the neighbours by their crosstalk (not known
+    // before a ring's first relock), so the alias can read far below the
+    // reference until they are fitted: the calibration sweep's criterion.
+    if (sweep.empty() || sweep[best].drop < options_.aliasPeakFraction * result_.referenceDrop)
         return false;  // no alias there that lights the filter: the ring stays at its end
     drive_[i] = driveOf(settings[best]);
     objective_.setCodes(codesFor(drive_));

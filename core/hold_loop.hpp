@@ -37,6 +37,11 @@ private:
     std::vector<double> halfWidthRad_;  // each ring's loaded half-width at half drop, measured
     double commonWidthRad_ = 0;         // the edge probes' common-mode offset
     double commonGainRad_ = 0;          // rad of centre offset per unit of edge balance
+    double commonLossAtWidth_ = 0;      // the passband top's loss at the edge probes' offset, measured
+    double commonShapePower_ = 2;       // ... growing as offset^p
+    double lastBalanceS_ = -1;          // when the common mode was last balanced
+    double commonRateRadPerS_ = 0;      // how fast the balances found it drifting (quick to rise, slow to fall)
+    bool lockReadLow_ = false;          // a lock-point reading as low as an edge probe since the last balance
     HoldResult result_;
     bool paced_ = false, locked_ = false;
     double lastReadS_ = -1e300;
@@ -73,6 +78,13 @@ private:
     // All rings by one phase towards the passband's centre; returns the move.
     double centreCommon();
     void lockCycle();
+    // The edge balance costs two reads an edge probe's loss below the top,
+    // and the ring fits cannot see the common mode (a flat passband's
+    // valley). Balance when the lock point reads as low as an edge probe (a
+    // step, or the centre drifted off), or when the common drift the balances
+    // measured could have moved the centre far enough to cost a dither.
+    bool commonBalanceDue() const;
+    void balanceCommonMode();
     void polishPairs();
     // The cycle's fits jointly (hold_joint.hpp): the lock point to the grid point they put highest.
     void jointLockPoint();

@@ -173,3 +173,59 @@ TEST(Hold, RefusesADesignCurvatureOfTheWrongSize) {
     SteadyHoldClock clock;
     EXPECT_THROW(holdAlignment(station, clock, o), InputError);
 }
+
+TEST(Hold, BalancesThePassbandsEdgesAsOftenAsTheDriftNeeds) {
+    // The edge balance costs two reads an edge probe's loss down; the ring
+    // fits cannot see the common mode. A still chip needs it rarely, a fast ramp often.
+    const Held still = holdDie("C", "none", 20.0);
+    const Held ramp = holdDie("C", "ramp:3", 3.0);
+    ASSERT_GT(still.run.hold.cycles, 100);
+    ASSERT_GT(ramp.run.hold.cycles, 100);
+    EXPECT_LT(still.run.hold.commonBalances, still.run.hold.cycles / 5)
+        << still.run.hold.commonBalances << " of " << still.run.hold.cycles;
+    const double stillShare = double(still.run.hold.commonBalances) / still.run.hold.cycles;
+    const double rampShare = double(ramp.run.hold.commonBalances) / ramp.run.hold.cycles;
+    EXPECT_GT(rampShare, 3 * stillShare) << ramp.run.hold.commonBalances << " of " << ramp.run.hold.cycles;
+    EXPECT_GE(ramp.run.fractionWithin05Db, 0.99);
+}
+
+TEST(Hold, ComesBackFromAOneKelvinStepWithinTenNReads) {
+    // A 1 K step moves every ring alike, which the ring fits do not see; the
+    // lock point's reading falls as far as an edge probe's, and the next cycle
+    // balances the edges however slow the drift was before.
+    ChipStation station(demoDie("C"), 1550.6, 3);
+    station.setDrift(parseDriftProfile("step:1:2"), 5);
+    HoldRunOptions o;
+    o.targetNm = 1550.6;
+    o.seconds = 3;
+    long reads = 0, readsAtStep = -1, backAfter = -1;
+    o.progress = [&](const std::string&, const std::vector<double>&, const Reading&, double) {
+        ++reads;
+        if (readsAtStep < 0 && station.timeS() >= 2.0) readsAtStep = reads;
+        if (readsAtStep >= 0 && backAfter < 0 && station.dropShortfallDb() <= 0.2) backAfter = reads - readsAtStep;
+    };
+    const HoldRun run = runHold(station, o);
+    EXPECT_TRUE(run.held());
+    ASSERT_GE(readsAtStep, 0);
+    EXPECT_GE(backAfter, 0);
+    EXPECT_LE(backAfter, 10 * 5) << "the goal: back within 10 N reads";
+}
+
+TEST(Hold, RelocksARingWhoseAliasReadsLowUntilItsNeighboursAreFitted) {
+    // Die A at its Table I target, warming: a ring's first relock sweeps for
+    // its alias, and the sweep's heat detunes its neighbours (their crosstalk
+    // is not known yet), so the alias reads at a tenth of the reference.
+    // Refused, the ring stayed at its end, swept again and again, and the
+    // filter was lost (under 93 % of the time within 0.5 dB).
+    ChipStation station(demoDie("A"), 1547.6, 7);
+    station.setDrift(parseDriftProfile("ramp:1"), 11);
+    HoldRunOptions o;
+    o.targetNm = 1547.6;
+    o.seconds = 30;
+    o.alignment.fast.model.design = station.simulatedChip()->spec().design;
+    const HoldRun run = runHold(station, o);
+    EXPECT_TRUE(run.held());
+    EXPECT_EQ(run.hold.realignments, 0);
+    EXPECT_GE(run.hold.relocks.size(), 4u);
+    EXPECT_GE(run.fractionWithin05Db, 0.99);
+}
