@@ -62,7 +62,10 @@ HoldLoop::HoldLoop(Objective& objective, HoldClock& clock, const HoldOptions& op
         if (coupling_.rows() != n_)
             throw InputError("hold: the design's curvature must be " + std::to_string(n_) + " x " +
                              std::to_string(n_) + ", finite, with a peak along every ring");
+        if (!couplingIsTrusted(coupling_, options.jointSoftestCurvature)) coupling_.resize(0, 0);
     }
+    if (!(options.jointSoftestCurvature >= 0 && options.jointSoftestCurvature <= 1))
+        throw InputError("hold: the joint lock point's softest curvature must be in [0, 1]");
     if (options.jointSteps < 0) throw InputError("hold: the joint lock point's steps cannot be negative");
     fits_.assign(n_, {});
     fitted_.assign(n_, false);

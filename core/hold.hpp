@@ -75,8 +75,12 @@ struct HoldOptions {
     // (N x N, from the filter's design; empty: unknown). With it the lock
     // point is the code-grid point the cycle's ring fits jointly put highest,
     // not each ring's nearest code (docs/hold.md, "The joint lock point").
+    // Used only when it curves down along every direction by at least
+    // jointSoftestCurvature of a ring's own curvature (couplingIsTrusted,
+    // hold_joint.hpp): a few per cent, what heater crosstalk changes.
     Eigen::MatrixXd designLogCurvature;
-    int jointSteps = 3;  // one- or two-ring code steps of that search per cycle, at most
+    double jointSoftestCurvature = 0.03;
+    int jointSteps = 3;  // code steps of that search per cycle, at most
     // Lost: the drop below lostFraction of the reference for lostAfterReadsPerRing
     // x N reads in a row. The hold then re-aligns once (fast) and carries on;
     // lost again at once, it ends.

@@ -14,6 +14,13 @@ Eigen::MatrixXd normalisedCoupling(const Eigen::MatrixXd& h) {
     return -(scale.asDiagonal() * h * scale.asDiagonal());
 }
 
+bool couplingIsTrusted(const Eigen::MatrixXd& coupling, double softestCurvature) {
+    if (coupling.rows() == 0) return false;
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (coupling + coupling.transpose()));
+    if (eigen.info() != Eigen::Success) return false;
+    return eigen.eigenvalues().minCoeff() >= softestCurvature;
+}
+
 JointModel jointModel(const Eigen::MatrixXd& coupling, const std::vector<double>& curvature,
                       const std::vector<RingFitRecord>& fits) {
     const int n = static_cast<int>(coupling.rows());

@@ -14,8 +14,17 @@ namespace ringalign::hold_detail {
 // The design's log-drop curvature normalised by its diagonal: the rings'
 // pull on each other, 1 on the diagonal, the chip's own widths apart. Empty
 // when the matrix is not square, not finite, or a diagonal entry is not
-// negative (no peak).
+// negative (no peak along that ring).
 Eigen::MatrixXd normalisedCoupling(const Eigen::MatrixXd& logCurvature);
+
+// Whether a model with this coupling can choose between grid points: the
+// drop curves down along every direction (a rippled design's centre can be a
+// saddle) by at least softestCurvature, in units of a ring's own curvature.
+// A chip departs from its design by a few per cent of that (its heaters'
+// thermal crosstalk mixes the rings' phases by a few per cent); along a
+// softer direction (a maximally flat design has several) the departure
+// decides where the peak lies, and the design cannot.
+bool couplingIsTrusted(const Eigen::MatrixXd& coupling, double softestCurvature);
 
 // One ring's fit: its best phase (rad), and every ring's phase when it was
 // fitted (its own included, unused).

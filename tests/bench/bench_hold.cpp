@@ -5,7 +5,7 @@
 // 1 K/s 30 s >= 99 % within 0.5 dB and >= 95 % within 0.2 dB; sine +-5 K,
 // 10 s period, 60 s >= 99 % within 0.2 dB; a 1 K step back within 10 N reads.
 //   bench_hold                  demo dies A-D and random chips (seeds 101-104)
-//   bench_hold trace DRIFT SECONDS [die|seed] [bound] [noise=N]   one hold, a line every 100 reads, then its
+//   bench_hold trace DRIFT SECONDS [die|seed|seed@design] [bound] [noise=N]   one hold, a line every 100 reads, then its
 //       relocks, the locked time beyond 0.2 dB by what the reads probed; with bound, the best codes near the
 //       lock's (slow); noise=N another detector noise stream (the bench's is 7)
 #include <cmath>
@@ -182,8 +182,11 @@ int main(int argc, char** argv) {
         if (which.size() == 1) {
             for (const Chip& c : chips())
                 if (c.name == "die " + which) chip = c;  // its target as in the table
-        } else
-            chip = {which, randomChip(std::strtoull(which.c_str(), nullptr, 10), loadDesign("paper5")), 1550.0};
+        } else {  // SEED, or SEED@DESIGN (a design's name or file; paper5 by default)
+            const size_t at = which.find('@');
+            const std::string design = at == std::string::npos ? "paper5" : which.substr(at + 1);
+            chip = {which, randomChip(std::strtoull(which.c_str(), nullptr, 10), loadDesign(design)), 1550.0};
+        }
         bool bound = false;
         std::uint64_t noiseSeed = 7;  // the detector noise's stream (the full bench's)
         for (int k = 5; k < argc; ++k) {

@@ -7,8 +7,10 @@
 #include <cmath>
 #include <random>
 
+#include "chip.hpp"
 #include "filter_design.hpp"
 #include "filter_response.hpp"
+#include "filter_synthesis.hpp"
 #include "hold_joint.hpp"
 
 using namespace ringalign;
@@ -124,4 +126,26 @@ TEST(HoldJoint, KeepsTheCodesWithinTheirRange) {
     const std::vector<double> c = descendJointModel(model, {6.0, 6.0}, 255, 200, {1, 199}, 10);
     EXPECT_EQ(c[0], 0);
     EXPECT_EQ(c[1], 200);
+}
+
+TEST(HoldJoint, TrustsOnlyACouplingWithNoSoftDirection) {
+    // paper5's curvature is firm along every direction; a maximally flat
+    // design's is nearly zero along several, and an even-order Chebyshev's
+    // centre is a saddle: there the chip's departures from its design decide
+    // the grid's best point, not the design.
+    auto coupling = [](const FilterDesign& d) { return normalisedCoupling(alignedLogDropCurvature(FilterResponse(d))); };
+    EXPECT_TRUE(couplingIsTrusted(coupling(loadDesign("paper5")), 0.03));
+    EXPECT_TRUE(couplingIsTrusted(coupling(loadDesign("tworing")), 0.03));
+    for (const char* die : {"A", "B", "C", "D"})
+        EXPECT_TRUE(couplingIsTrusted(coupling(demoDie(die).design), 0.03)) << "die " << die;
+    DesignSpec flat;
+    flat.rings = 4;
+    flat.bandwidth3dbNm = 0.4;
+    flat.fsrNm = 8;
+    EXPECT_FALSE(couplingIsTrusted(coupling(synthesizeDesign(flat).design), 0.03));
+    DesignSpec rippled = flat;
+    rippled.response = ResponseShape::Chebyshev;
+    rippled.rippleDb = 0.1;
+    EXPECT_FALSE(couplingIsTrusted(coupling(synthesizeDesign(rippled).design), 0.0)) << "a saddle";
+    EXPECT_FALSE(couplingIsTrusted(Eigen::MatrixXd(), 0.03));
 }
