@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "chip.hpp"
 #include "chip_station.hpp"
@@ -37,6 +38,21 @@ Held holdDie(const std::string& die, const std::string& drift, double seconds, d
     };
     h.run = runHold(station, o);
     return h;
+}
+
+// A die at its Table I target through a drift, as `ringalign hold --sim`
+// runs it (the alignment and the lock given the die's design); `adjust` sets
+// further options with the station at hand.
+HoldRun holdAtTarget(const std::string& die, double targetNm, const std::string& drift, double seconds,
+                     const std::function<void(HoldRunOptions&, ChipStation&)>& adjust = {}) {
+    ChipStation station(demoDie(die), targetNm, 7);
+    station.setDrift(parseDriftProfile(drift), 11);
+    HoldRunOptions o;
+    o.targetNm = targetNm;
+    o.seconds = seconds;
+    o.alignment.fast.model.design = station.simulatedChip()->spec().design;
+    if (adjust) adjust(o, station);
+    return runHold(station, o);
 }
 
 }  // namespace
@@ -150,14 +166,7 @@ TEST(Hold, PutsTheLockPointWhereTheRingFitsJointlyPeak) {
     // each ring's nearest code with the others held is often not the grid's
     // best. With the design's curvature the cycle's fits choose the lock point together.
     auto sine = [](int jointSteps) {
-        ChipStation station(demoDie("D"), 1552.0, 7);
-        station.setDrift(parseDriftProfile("sine:5:10"), 11);
-        HoldRunOptions o;
-        o.targetNm = 1552.0;
-        o.seconds = 20;
-        o.alignment.fast.model.design = station.simulatedChip()->spec().design;
-        o.hold.jointSteps = jointSteps;
-        return runHold(station, o);
+        return holdAtTarget("D", 1552.0, "sine:5:10", 20, [&](HoldRunOptions& o, ChipStation&) { o.hold.jointSteps = jointSteps; });
     };
     const HoldRun apart = sine(0), joint = sine(3);
     ASSERT_TRUE(apart.held());
@@ -193,18 +202,14 @@ TEST(Hold, ComesBackFromAOneKelvinStepWithinTenNReads) {
     // A 1 K step moves every ring alike, which the ring fits do not see; the
     // lock point's reading falls as far as an edge probe's, and the next cycle
     // balances the edges however slow the drift was before.
-    ChipStation station(demoDie("C"), 1550.6, 3);
-    station.setDrift(parseDriftProfile("step:1:2"), 5);
-    HoldRunOptions o;
-    o.targetNm = 1550.6;
-    o.seconds = 3;
     long reads = 0, readsAtStep = -1, backAfter = -1;
-    o.progress = [&](const std::string&, const std::vector<double>&, const Reading&, double) {
-        ++reads;
-        if (readsAtStep < 0 && station.timeS() >= 2.0) readsAtStep = reads;
-        if (readsAtStep >= 0 && backAfter < 0 && station.dropShortfallDb() <= 0.2) backAfter = reads - readsAtStep;
-    };
-    const HoldRun run = runHold(station, o);
+    const HoldRun run = holdAtTarget("C", 1550.6, "step:1:2", 3, [&](HoldRunOptions& o, ChipStation& station) {
+        o.progress = [&](const std::string&, const std::vector<double>&, const Reading&, double) {
+            ++reads;
+            if (readsAtStep < 0 && station.timeS() >= 2.0) readsAtStep = reads;
+            if (readsAtStep >= 0 && backAfter < 0 && station.dropShortfallDb() <= 0.2) backAfter = reads - readsAtStep;
+        };
+    });
     EXPECT_TRUE(run.held());
     ASSERT_GE(readsAtStep, 0);
     EXPECT_GE(backAfter, 0);
@@ -217,13 +222,7 @@ TEST(Hold, RelocksARingWhoseAliasReadsLowUntilItsNeighboursAreFitted) {
     // is not known yet), so the alias reads at a tenth of the reference.
     // Refused, the ring stayed at its end, swept again and again, and the
     // filter was lost (under 93 % of the time within 0.5 dB).
-    ChipStation station(demoDie("A"), 1547.6, 7);
-    station.setDrift(parseDriftProfile("ramp:1"), 11);
-    HoldRunOptions o;
-    o.targetNm = 1547.6;
-    o.seconds = 30;
-    o.alignment.fast.model.design = station.simulatedChip()->spec().design;
-    const HoldRun run = runHold(station, o);
+    const HoldRun run = holdAtTarget("A", 1547.6, "ramp:1", 30);
     EXPECT_TRUE(run.held());
     EXPECT_EQ(run.hold.realignments, 0);
     EXPECT_GE(run.hold.relocks.size(), 4u);
