@@ -21,6 +21,15 @@ bool couplingIsTrusted(const Eigen::MatrixXd& coupling, double softestCurvature)
     return eigen.eigenvalues().minCoeff() >= softestCurvature;
 }
 
+RingFitRecord RingFitRecord::alongRing(int ring, std::vector<double> baseRad, double peakRad) {
+    RingFitRecord r;
+    r.directionRad.assign(baseRad.size(), 0.0);
+    r.directionRad[ring] = 1.0;
+    r.peakStep = peakRad - baseRad[ring];
+    r.baseRad = std::move(baseRad);
+    return r;
+}
+
 JointModel jointModel(const Eigen::MatrixXd& coupling, const std::vector<double>& curvature,
                       const std::vector<RingFitRecord>& fits) {
     const int n = static_cast<int>(coupling.rows());
@@ -28,13 +37,17 @@ JointModel jointModel(const Eigen::MatrixXd& coupling, const std::vector<double>
     for (int i = 0; i < n; ++i) s(i) = std::sqrt(std::max(curvature[i], 0.0));
     JointModel m;
     m.metric = s.asDiagonal() * coupling * s.asDiagonal();
-    m.linear = Eigen::VectorXd::Zero(n);
-    for (int i = 0; i < n; ++i) {
-        double b = m.metric(i, i) * fits[i].peakRad;
-        for (int j = 0; j < n; ++j)
-            if (j != i) b += m.metric(i, j) * fits[i].contextRad[j];
-        m.linear(i) = b;
+    const int k = static_cast<int>(fits.size());
+    Eigen::MatrixXd a(k, n);
+    Eigen::VectorXd r(k);
+    for (int f = 0; f < k; ++f) {
+        const Eigen::Map<const Eigen::VectorXd> d(fits[f].directionRad.data(), n), base(fits[f].baseRad.data(), n);
+        a.row(f) = d.transpose();
+        r(f) = d.dot(m.metric * (base + fits[f].peakStep * d));
     }
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+    m.ok = k >= n && qr.rank() == n;
+    m.linear = m.ok ? Eigen::VectorXd(qr.solve(r)) : Eigen::VectorXd::Zero(n);
     return m;
 }
 

@@ -26,20 +26,28 @@ Eigen::MatrixXd normalisedCoupling(const Eigen::MatrixXd& logCurvature);
 // decides where the peak lies, and the design cannot.
 bool couplingIsTrusted(const Eigen::MatrixXd& coupling, double softestCurvature);
 
-// One ring's fit: its best phase (rad), and every ring's phase when it was
-// fitted (its own included, unused).
+// One fit along a direction in the rings' phases: about baseRad (every
+// ring's phase at the point fitted about) the drop peaked at
+// baseRad + peakStep * directionRad. A one-ring fit moves that ring alone
+// (directionRad its unit vector, peakStep its best phase less its phase at
+// base); a pair fit moves two neighbours by a code each.
 struct RingFitRecord {
-    double peakRad = 0;
-    std::vector<double> contextRad;
+    std::vector<double> baseRad;
+    std::vector<double> directionRad;
+    double peakStep = 0;
+    static RingFitRecord alongRing(int ring, std::vector<double> baseRad, double peakRad);
 };
 
 // The negative log drop as theta^T M theta - 2 b^T theta plus a constant,
 // with M = S C S from the rings' measured curvatures along themselves
-// (S_ii = sqrt(curvature_i)) and the coupling C, and b from the fits: ring i's
-// best phase with the others at its context makes (M theta - b)_i zero there.
+// (S_ii = sqrt(curvature_i)) and the coupling C, and b from the fits: along
+// each fit's direction d the model peaks where the fit did,
+// d^T b = d^T M (base + peakStep d). One fit per ring, in independent
+// directions, pins b; `ok` is false when they do not.
 struct JointModel {
     Eigen::MatrixXd metric;  // M, rad^-2
     Eigen::VectorXd linear;  // b
+    bool ok = false;
     double at(const Eigen::VectorXd& thetaRad) const {
         return thetaRad.dot(metric * thetaRad) - 2.0 * linear.dot(thetaRad);
     }

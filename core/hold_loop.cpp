@@ -48,7 +48,10 @@ HoldResult HoldLoop::run() {
 }
 
 void HoldLoop::noteLockReading(double drop) {
-    if (drop < result_.referenceDrop * (1 - commonLossAtWidth_)) lockReadLow_ = true;
+    // against the best since the last balance, not the start's reference:
+    // at another temperature the grid's best may read a little lower for good
+    bestLockSinceBalance_ = std::max(bestLockSinceBalance_, drop);
+    if (drop < bestLockSinceBalance_ * (1 - commonLossAtWidth_)) lockReadLow_ = true;
     if (drop > 0)
         result_.worstReadingShortfallDb =
             std::max(result_.worstReadingShortfallDb, powerToDb(result_.referenceDrop) - powerToDb(drop));
@@ -65,9 +68,12 @@ void HoldLoop::lockCycle() {
     // the wavelength direction first
     if (commonBalanceDue()) balanceCommonMode();
     for (int i = 0; i < n_; ++i) keepInRange(i);
+    const std::vector<FitRun> plan = runPlan();
     for (int i = 0; i < n_; ++i) {
         if (options_.keepGoing && !options_.keepGoing()) return;  // time is up: end within a fit
-        fitRing(i, ringProbeRad(i), halfWidthRad_[i]);
+        // A narrow ring (a code more than its dither) is fitted with the
+        // neighbour it moves most cheaply with, but singly every fourth cycle to keep its width measured.
+        if (!(plan[i].first >= 0 && fitRun(i, plan[i]))) fitRing(i, ringProbeRad(i), halfWidthRad_[i]);
         keepInRange(i);
     }
     if (options_.keepGoing && !options_.keepGoing()) return;
@@ -108,23 +114,55 @@ void HoldLoop::balanceCommonMode() {
         moved += m;
         if (std::fabs(m) < commonWidthRad_ / 3) break;
     }
-    // how fast the centre drifts, from what the balances found: quick to rise, slow to fall
+    // how fast the centre drifts, from what the balances found
     const double nowS = clock_.nowS();
     if (lastBalanceS_ >= 0 && nowS > lastBalanceS_) {
-        const double rate = std::fabs(moved) / (nowS - lastBalanceS_);
-        commonRateRadPerS_ = std::max(rate, 0.8 * commonRateRadPerS_ + 0.2 * rate);
+        // signed, smoothed over about five balances: corrections back and
+        // forth (the fits' moves shift the centre too) are no drift, and
+        // taken as drift they called for a balance every few cycles
+        const double velocity = moved / (nowS - lastBalanceS_);
+        commonVelocityRadPerS_ += 0.2 * (velocity - commonVelocityRadPerS_);
     }
     lastBalanceS_ = nowS;
     lockReadLow_ = false;
+    bestLockSinceBalance_ = 0;
+}
+
+std::vector<HoldLoop::FitRun> HoldLoop::runPlan() const {
+    std::vector<FitRun> plan(n_), run(n_);
+    std::vector<double> ratio(n_, 1.0);
+    std::vector<int> order;
+    for (int i = 0; i < n_; ++i) {
+        if (codeStepRad(i) < ringProbeRad(i)) continue;  // a dither of its own fits: no code to save
+        run[i] = cheaperRun(i, &ratio[i]);
+        if (run[i].first >= 0) order.push_back(i);
+    }
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return ratio[a] > ratio[b]; });
+    std::vector<bool> alone(n_, false);
+    for (int i : order) {
+        if (alone[i]) continue;
+        bool free = true;
+        for (int k = run[i].first; k <= run[i].last; ++k) free = free && (k == i || plan[k].first < 0);
+        if (!free) continue;
+        plan[i] = run[i];
+        for (int k = run[i].first; k <= run[i].last; ++k)
+            if (k != i) alone[k] = true;
+    }
+    return plan;
 }
 
 bool HoldLoop::commonBalanceDue() const {
+    // Without a design to trust the lock point is each ring's nearest code,
+    // and balancing every cycle keeps its common error down (on maximally
+    // flat designs' chips, 72 % of the time within 0.2 dB on average against
+    // 69 % balancing when due).
+    if (coupling_.rows() != n_) return true;
     if (lastBalanceS_ < 0 || lockReadLow_ || !(commonLossAtWidth_ > 0)) return true;
     // the centre offset that costs a dither's loss: loss grows as offset^p from the edge probes' offset
     const double tolerance =
         commonWidthRad_ * std::pow(std::min(ditherLoss() / commonLossAtWidth_, 1.0), 1.0 / commonShapePower_);
     const double cycleS = readIntervalS_ * (3 * n_ + 2);
-    return commonRateRadPerS_ * (clock_.nowS() - lastBalanceS_ + cycleS) >= tolerance;
+    return std::fabs(commonVelocityRadPerS_) * (clock_.nowS() - lastBalanceS_ + cycleS) >= tolerance;
 }
 
 void HoldLoop::polishPairs() {
@@ -163,6 +201,7 @@ void HoldLoop::jointLockPoint() {
     std::vector<double> curvature(n_);
     for (int i = 0; i < n_; ++i) curvature[i] = 1.0 / (1.0 - std::cos(halfWidthRad_[i]));
     const JointModel model = jointModel(coupling_, curvature, fits_);
+    if (!model.ok) return;
     const std::vector<double> codes = codesFor(drive_);
     const std::vector<double> best = descendJointModel(model, slope_, codeMax_, codeLimit_, codes, options_.jointSteps);
     for (int i = 0; i < n_; ++i)

@@ -40,8 +40,9 @@ private:
     double commonLossAtWidth_ = 0;      // the passband top's loss at the edge probes' offset, measured
     double commonShapePower_ = 2;       // ... growing as offset^p
     double lastBalanceS_ = -1;          // when the common mode was last balanced
-    double commonRateRadPerS_ = 0;      // how fast the balances found it drifting (quick to rise, slow to fall)
+    double commonVelocityRadPerS_ = 0;  // how fast the balances found it drifting, signed, smoothed
     bool lockReadLow_ = false;          // a lock-point reading as low as an edge probe since the last balance
+    double bestLockSinceBalance_ = 0;   // the highest lock-point reading since then
     HoldResult result_;
     bool paced_ = false, locked_ = false;
     double lastReadS_ = -1e300;
@@ -71,6 +72,23 @@ private:
     // 1/drop sinusoid through them, the ring to its peak (at most maxMoveRad).
     // Returns the phase moved.
     double fitRing(int ring, double probeRad, double maxMoveRad);
+    // A run of neighbouring rings (first..last) moved together by a code each.
+    struct FitRun {
+        int first = -1, last = -1;
+    };
+    // The rings of `run` together by a code each way: the parabola of the
+    // log drop through the three readings, all to its peak (at most a code
+    // and a half), recorded as `owner`'s fit. False (nothing moved) when the
+    // readings curve up or a code would leave the range.
+    bool fitRun(int owner, const FitRun& run);
+    // The run of neighbours holding this ring whose codes moved together
+    // cost the drop least, when that is less than half what this ring's code
+    // alone costs (the design's coupling and the rings' widths); none: first -1.
+    FitRun cheaperRun(int ring, double* costRatio = nullptr) const;
+    // This cycle's run for each ring fitted with its neighbours (first -1:
+    // fitted alone): the greatest savings first, and the other rings of a
+    // run fitted alone in their own turn, so that the cycle's fits stay independent.
+    std::vector<FitRun> runPlan() const;
     std::vector<double> shiftedCommon(double phaseRad) const;
     double edgeBalance(double offsetRad);
     void measureCommonWidth();
@@ -80,9 +98,11 @@ private:
     void lockCycle();
     // The edge balance costs two reads an edge probe's loss below the top,
     // and the ring fits cannot see the common mode (a flat passband's
-    // valley). Balance when the lock point reads as low as an edge probe (a
-    // step, or the centre drifted off), or when the common drift the balances
-    // measured could have moved the centre far enough to cost a dither.
+    // valley). With the design's coupling trusted, balance when the lock
+    // point reads as low as an edge probe below its best since the last
+    // balance (a step, or the centre drifted off), or when the common drift
+    // the balances measured could have moved the centre far enough to cost a
+    // dither; without it, every cycle.
     bool commonBalanceDue() const;
     void balanceCommonMode();
     void polishPairs();

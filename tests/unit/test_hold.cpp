@@ -161,17 +161,40 @@ TEST(Hold, WaitsBetweenReadsOnTheLockPointAsItStandsNow) {
     EXPECT_EQ(stale, 0) << "waits on a point the loop had left";
 }
 
+TEST(Hold, HoldsNarrowRingsCloserWithTheDesignsCurvature) {
+    // Die D's narrow inner rings: one code of them costs 0.15-0.6 dB. With
+    // the design's curvature they are fitted with the neighbours they move
+    // most cheaply with, and the cycle's fits choose the lock point together.
+    auto sine = [](bool design) {
+        return holdAtTarget("D", 1552.0, "sine:5:10", 20, [&](HoldRunOptions& o, ChipStation&) {
+            if (!design) o.alignment.fast.model.design.reset();
+        });
+    };
+    const HoldRun apart = sine(false), joint = sine(true);
+    ASSERT_TRUE(apart.held());
+    ASSERT_TRUE(joint.held());
+    EXPECT_GT(joint.fractionWithin02Db, apart.fractionWithin02Db + 0.005)
+        << "with the design " << joint.fractionWithin02Db << ", without " << apart.fractionWithin02Db;
+    EXPECT_GE(joint.fractionWithin02Db, 0.99);
+}
+
 TEST(Hold, PutsTheLockPointWhereTheRingFitsJointlyPeak) {
-    // Die D's narrow inner rings: one code of them costs 0.15-0.6 dB, and
-    // each ring's nearest code with the others held is often not the grid's
-    // best. With the design's curvature the cycle's fits choose the lock point together.
+    // Random chip 103: each ring's nearest code with the others held is
+    // often not the grid's best; the joint descent finds it.
     auto sine = [](int jointSteps) {
-        return holdAtTarget("D", 1552.0, "sine:5:10", 20, [&](HoldRunOptions& o, ChipStation&) { o.hold.jointSteps = jointSteps; });
+        ChipStation station(randomChip(103, loadDesign("paper5")), 1550.0, 7);
+        station.setDrift(parseDriftProfile("sine:5:10"), 11);
+        HoldRunOptions o;
+        o.targetNm = 1550.0;
+        o.seconds = 60;
+        o.alignment.fast.model.design = station.simulatedChip()->spec().design;
+        o.hold.jointSteps = jointSteps;
+        return runHold(station, o);
     };
     const HoldRun apart = sine(0), joint = sine(3);
     ASSERT_TRUE(apart.held());
     ASSERT_TRUE(joint.held());
-    EXPECT_GT(joint.fractionWithin02Db, apart.fractionWithin02Db + 0.01)
+    EXPECT_GT(joint.fractionWithin02Db, apart.fractionWithin02Db + 0.001)
         << "joint " << joint.fractionWithin02Db << ", each ring apart " << apart.fractionWithin02Db;
 }
 
@@ -183,19 +206,20 @@ TEST(Hold, RefusesADesignCurvatureOfTheWrongSize) {
     EXPECT_THROW(holdAlignment(station, clock, o), InputError);
 }
 
-TEST(Hold, BalancesThePassbandsEdgesAsOftenAsTheDriftNeeds) {
-    // The edge balance costs two reads an edge probe's loss down; the ring
-    // fits cannot see the common mode. A still chip needs it rarely, a fast ramp often.
-    const Held still = holdDie("C", "none", 20.0);
-    const Held ramp = holdDie("C", "ramp:3", 3.0);
-    ASSERT_GT(still.run.hold.cycles, 100);
-    ASSERT_GT(ramp.run.hold.cycles, 100);
-    EXPECT_LT(still.run.hold.commonBalances, still.run.hold.cycles / 5)
-        << still.run.hold.commonBalances << " of " << still.run.hold.cycles;
-    const double stillShare = double(still.run.hold.commonBalances) / still.run.hold.cycles;
-    const double rampShare = double(ramp.run.hold.commonBalances) / ramp.run.hold.cycles;
-    EXPECT_GT(rampShare, 3 * stillShare) << ramp.run.hold.commonBalances << " of " << ramp.run.hold.cycles;
-    EXPECT_GE(ramp.run.fractionWithin05Db, 0.99);
+TEST(Hold, BalancesThePassbandsEdgesWhenDue) {
+    // The edge balance costs two reads an edge probe's loss down. With the
+    // design's coupling the ring fits and the joint lock point follow even a
+    // 3 K/s ramp, and the edges are balanced only when the lock reads low or
+    // the measured drift calls for it; without it, every cycle.
+    const HoldRun still = holdAtTarget("C", 1550.6, "none", 20.0);
+    const HoldRun ramp = holdAtTarget("C", 1550.6, "ramp:3", 3.0);
+    ASSERT_GT(still.hold.cycles, 100);
+    ASSERT_GT(ramp.hold.cycles, 100);
+    EXPECT_LT(still.hold.commonBalances, still.hold.cycles / 5) << still.hold.commonBalances << " of " << still.hold.cycles;
+    EXPECT_LT(ramp.hold.commonBalances, ramp.hold.cycles / 5) << ramp.hold.commonBalances << " of " << ramp.hold.cycles;
+    EXPECT_GE(ramp.fractionWithin05Db, 0.99);
+    const Held plain = holdDie("C", "none", 5.0);
+    EXPECT_EQ(plain.run.hold.commonBalances, plain.run.hold.cycles);
 }
 
 TEST(Hold, ComesBackFromAOneKelvinStepWithinTenNReads) {

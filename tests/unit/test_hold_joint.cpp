@@ -94,9 +94,9 @@ TEST(HoldJoint, RingFitsInTurnFindTheJointPeakAndItsGridPoint) {
             double off = 0;
             for (int j = 0; j < n; ++j)
                 if (j != i) off += m(i, j) * (theta(j) - peak(j));
-            fits[i].peakRad = peak(i) - off / m(i, i);
-            fits[i].contextRad.assign(theta.data(), theta.data() + n);
-            codes[i] = std::round(g.codeMax * std::sqrt(std::max(fits[i].peakRad, 0.0) / g.slopeRad[i]));
+            const double best = peak(i) - off / m(i, i);
+            fits[i] = RingFitRecord::alongRing(i, std::vector<double>(theta.data(), theta.data() + n), best);
+            codes[i] = std::round(g.codeMax * std::sqrt(std::max(best, 0.0) / g.slopeRad[i]));
         }
         const JointModel model = jointModel(coupling, curvature, fits);
         EXPECT_LT((model.linear - m * peak).norm(), 1e-9 * (m * peak).norm()) << "the fits pin the joint peak";
@@ -119,9 +119,9 @@ TEST(HoldJoint, RingFitsInTurnFindTheJointPeakAndItsGridPoint) {
 
 TEST(HoldJoint, KeepsTheCodesWithinTheirRange) {
     const Eigen::MatrixXd coupling = Eigen::MatrixXd::Identity(2, 2);
-    std::vector<RingFitRecord> fits(2);
-    fits[0] = {-1.0, {0.0, 0.0}};  // the peak below code 0 on ring 1, above the limit on ring 2
-    fits[1] = {20.0, {0.0, 0.0}};
+    // the peak below code 0 on ring 1, above the limit on ring 2
+    const std::vector<RingFitRecord> fits = {RingFitRecord::alongRing(0, {0.0, 0.0}, -1.0),
+                                             RingFitRecord::alongRing(1, {0.0, 0.0}, 20.0)};
     const JointModel model = jointModel(coupling, {1.0, 1.0}, fits);
     const std::vector<double> c = descendJointModel(model, {6.0, 6.0}, 255, 200, {1, 199}, 10);
     EXPECT_EQ(c[0], 0);
