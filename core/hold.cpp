@@ -127,22 +127,37 @@ void HoldLoop::parkOnLockPoint() {
     objective_.applySettings();
 }
 
+double readingNoise(const std::vector<double>& readings) {
+    const int k = static_cast<int>(readings.size());
+    if (k < 2) return 0;
+    // about a straight line through them when there are enough: the drift
+    // during the readings (slow reads on hardware) is no noise
+    const double mid = 0.5 * (k - 1);
+    double mean = 0, slope = 0, spread = 0;
+    for (double d : readings) mean += d / k;
+    if (k >= 3) {
+        double st = 0, tt = 0;
+        for (int r = 0; r < k; ++r) st += (r - mid) * (readings[r] - mean), tt += (r - mid) * (r - mid);
+        slope = st / tt;
+    }
+    for (int r = 0; r < k; ++r) {
+        const double e = readings[r] - mean - slope * (r - mid);
+        spread += e * e;
+    }
+    return std::sqrt(spread / (k >= 3 ? k - 2 : k - 1));
+}
+
 void HoldLoop::measureReference() {
     objective_.beginStage("hold-reference");
     const std::vector<double> codes = codesFor(drive_);
-    double sum = 0, sumSquares = 0;
-    const int k = options_.referenceReads;
-    for (int r = 0; r < k; ++r) {
-        const double d = readCodes(codes);
-        sum += d;
-        sumSquares += d * d;
-    }
-    const double mean = sum / k;
-    const double variance = std::max(0.0, (sumSquares - sum * mean) / (k - 1));
+    std::vector<double> readings;
+    for (int r = 0; r < options_.referenceReads; ++r) readings.push_back(readCodes(codes));
+    double mean = 0;
+    for (double d : readings) mean += d / readings.size();
     if (!(mean > 0)) throw DeviceError("hold: the drop reads zero at the start: nothing to hold");
     result_.referenceDrop = mean;
     // one ADC step at least: quantisation is noise the fits see too
-    result_.noiseFraction = std::max(std::sqrt(variance), 1e-6 * mean) / mean;
+    result_.noiseFraction = std::max(readingNoise(readings), 1e-6 * mean) / mean;
 }
 
 void HoldLoop::calibrate() {

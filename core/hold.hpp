@@ -105,7 +105,7 @@ struct RelockEvent {
 struct HoldResult {
     std::vector<double> codes;             // applied at the end
     std::vector<double> fullScalePhaseRad;  // the heater calibration used
-    double referenceDrop = 0;              // the aligned drop reading the lock keeps
+    double referenceDrop = 0;              // the aligned drop reading the lock keeps (raised when the lock reads higher)
     double noiseFraction = 0;              // one reading's noise over the reference
     long reads = 0;                        // all reads of the hold, calibration included
     long calibrationReads = 0;

@@ -48,6 +48,10 @@ HoldResult HoldLoop::run() {
 }
 
 void HoldLoop::noteLockReading(double drop) {
+    // The reference follows the lock up: taken right after an alignment on a
+    // drifting chip (slow reads) it can sit well below what the lock then holds.
+    lockReadingAverage_ = lockReadingAverage_ > 0 ? 0.9 * lockReadingAverage_ + 0.1 * drop : drop;
+    result_.referenceDrop = std::max(result_.referenceDrop, lockReadingAverage_);
     // against the best since the last balance, not the start's reference:
     // at another temperature the grid's best may read a little lower for good
     bestLockSinceBalance_ = std::max(bestLockSinceBalance_, drop);

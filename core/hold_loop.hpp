@@ -12,6 +12,11 @@ namespace ringalign::hold_detail {
 // of its peak, for a ring whose drop halves at halfWidthRad.
 double phaseForLoss(double loss, double halfWidthRad);
 
+// One reading's noise (standard deviation) from readings of one setting
+// taken in turn, about the straight line through them (three or more):
+// a drift while they were read is not noise.
+double readingNoise(const std::vector<double>& readings);
+
 class HoldLoop {
 public:
     HoldLoop(Objective& objective, HoldClock& clock, const HoldOptions& options);
@@ -43,6 +48,7 @@ private:
     double commonVelocityRadPerS_ = 0;  // how fast the balances found it drifting, signed, smoothed
     bool lockReadLow_ = false;          // a lock-point reading as low as an edge probe since the last balance
     double bestLockSinceBalance_ = 0;   // the highest lock-point reading since then
+    double lockReadingAverage_ = 0;     // the lock point's readings, smoothed over about ten
     HoldResult result_;
     bool paced_ = false, locked_ = false;
     double lastReadS_ = -1e300;

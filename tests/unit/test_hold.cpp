@@ -179,23 +179,26 @@ TEST(Hold, HoldsNarrowRingsCloserWithTheDesignsCurvature) {
 }
 
 TEST(Hold, PutsTheLockPointWhereTheRingFitsJointlyPeak) {
-    // Random chip 103: each ring's nearest code with the others held is
-    // often not the grid's best; the joint descent finds it.
-    auto sine = [](int jointSteps) {
-        ChipStation station(randomChip(103, loadDesign("paper5")), 1550.0, 7);
+    // Random chip 103, three detector-noise streams: each ring's nearest code
+    // with the others held is often not the grid's best; the joint descent finds it.
+    auto sine = [](int jointSteps, std::uint64_t noiseSeed) {
+        ChipStation station(randomChip(103, loadDesign("paper5")), 1550.0, noiseSeed);
         station.setDrift(parseDriftProfile("sine:5:10"), 11);
         HoldRunOptions o;
         o.targetNm = 1550.0;
         o.seconds = 60;
         o.alignment.fast.model.design = station.simulatedChip()->spec().design;
         o.hold.jointSteps = jointSteps;
-        return runHold(station, o);
+        const HoldRun run = runHold(station, o);
+        EXPECT_TRUE(run.held());
+        return run.fractionWithin02Db;
     };
-    const HoldRun apart = sine(0), joint = sine(3);
-    ASSERT_TRUE(apart.held());
-    ASSERT_TRUE(joint.held());
-    EXPECT_GT(joint.fractionWithin02Db, apart.fractionWithin02Db + 0.001)
-        << "joint " << joint.fractionWithin02Db << ", each ring apart " << apart.fractionWithin02Db;
+    double apart = 0, joint = 0;
+    for (std::uint64_t noise : {7, 8, 9}) {
+        apart += sine(0, noise) / 3;
+        joint += sine(3, noise) / 3;
+    }
+    EXPECT_GT(joint, apart + 0.001) << "joint " << joint << ", each ring apart " << apart;
 }
 
 TEST(Hold, RefusesADesignCurvatureOfTheWrongSize) {
@@ -251,4 +254,22 @@ TEST(Hold, RelocksARingWhoseAliasReadsLowUntilItsNeighboursAreFitted) {
     EXPECT_EQ(run.hold.realignments, 0);
     EXPECT_GE(run.hold.relocks.size(), 4u);
     EXPECT_GE(run.fractionWithin05Db, 0.99);
+}
+
+TEST(Hold, ReadingNoiseIsNotTheDriftWhileReading) {
+    // Eight readings of the aligned point through slow hardware reads while
+    // the chip warms: the drop falls by 6 % across them, the noise is 0.1 %.
+    std::vector<double> readings;
+    const double noise[] = {0.8, -1.1, 0.3, 1.4, -0.6, -1.2, 0.9, -0.5};
+    for (int r = 0; r < 8; ++r) readings.push_back(1.0 - 0.0085 * r + 1e-3 * noise[r]);
+    const double truth = 1e-3 * std::sqrt([&] {
+        double m = 0, v = 0;
+        for (double n : noise) m += n / 8;
+        for (double n : noise) v += (n - m) * (n - m) / 7;
+        return v;
+    }());
+    EXPECT_NEAR(hold_detail::readingNoise(readings), truth, 0.3 * truth);
+    std::vector<double> still = {2.0, 2.001, 1.999, 2.0005};
+    EXPECT_GT(hold_detail::readingNoise(still), 0);
+    EXPECT_EQ(hold_detail::readingNoise({2.0}), 0);
 }
