@@ -75,8 +75,7 @@ void HoldLoop::lockCycle() {
     const std::vector<FitRun> plan = runPlan();
     for (int i = 0; i < n_; ++i) {
         if (options_.keepGoing && !options_.keepGoing()) return;  // time is up: end within a fit
-        // A narrow ring (a code more than its dither) is fitted with the
-        // neighbour it moves most cheaply with, but singly every fourth cycle to keep its width measured.
+        // a narrow ring (a code more than its dither) along the run of neighbours it moves most cheaply with
         if (!(plan[i].first >= 0 && fitRun(i, plan[i]))) fitRing(i, ringProbeRad(i), halfWidthRad_[i]);
         keepInRange(i);
     }
@@ -89,6 +88,10 @@ void HoldLoop::lockCycle() {
     const long fitReads = result_.reads - readsAtStart;
     if (options_.keepGoing && !options_.keepGoing()) return;
     if (fitReads * readIntervalS_ >= (fitReads + polishReads) / options_.maxReadsPerSecond) polishPairs();
+    paceReads(before, startS, readsAtStart);
+}
+
+void HoldLoop::paceReads(const std::vector<double>& before, double startS, long readsAtStart) {
     // Each ring's drift rate (drive per second; a relock's jump is a period,
     // not a motion): smoothed over about ten cycles, so the code grid's
     // one-code flips around the peak average out and the trend remains.
@@ -130,29 +133,6 @@ void HoldLoop::balanceCommonMode() {
     lastBalanceS_ = nowS;
     lockReadLow_ = false;
     bestLockSinceBalance_ = 0;
-}
-
-std::vector<HoldLoop::FitRun> HoldLoop::runPlan() const {
-    std::vector<FitRun> plan(n_), run(n_);
-    std::vector<double> ratio(n_, 1.0);
-    std::vector<int> order;
-    for (int i = 0; i < n_; ++i) {
-        if (codeStepRad(i) < ringProbeRad(i)) continue;  // a dither of its own fits: no code to save
-        run[i] = cheaperRun(i, &ratio[i]);
-        if (run[i].first >= 0) order.push_back(i);
-    }
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return ratio[a] > ratio[b]; });
-    std::vector<bool> alone(n_, false);
-    for (int i : order) {
-        if (alone[i]) continue;
-        bool free = true;
-        for (int k = run[i].first; k <= run[i].last; ++k) free = free && (k == i || plan[k].first < 0);
-        if (!free) continue;
-        plan[i] = run[i];
-        for (int k = run[i].first; k <= run[i].last; ++k)
-            if (k != i) alone[k] = true;
-    }
-    return plan;
 }
 
 bool HoldLoop::commonBalanceDue() const {

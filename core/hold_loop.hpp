@@ -102,6 +102,9 @@ private:
     // All rings by one phase towards the passband's centre; returns the move.
     double centreCommon();
     void lockCycle();
+    // After a cycle that began at startS with the rings at `before`: each
+    // ring's drift rate, and the read interval that follows it.
+    void paceReads(const std::vector<double>& before, double startS, long readsAtStart);
     // The edge balance costs two reads an edge probe's loss below the top,
     // and the ring fits cannot see the common mode (a flat passband's
     // valley). With the design's coupling trusted, balance when the lock
