@@ -103,6 +103,8 @@ json HoldRun::toJson() const {
               {"relocks", hold.relocks.size()},
               {"relock_events", events},
               {"realignments", hold.realignments},
+              {"cycles", hold.cycles},
+              {"common_balances", hold.commonBalances},
               {"fraction_within_0_2_db", nullable(fractionWithin02Db)},
               {"fraction_within_0_5_db", nullable(fractionWithin05Db)},
               {"worst_shortfall_db", nullable(worstShortfallDb)},

@@ -25,6 +25,10 @@ TEST(HoldCommand, HoldsThroughARampWithTheIssuesKeys) {
     EXPECT_LE(j["reads_per_second"].get<double>(), 1100.0);
     EXPECT_GT(j["temperature_change_k"].get<double>(), 3.9);
     EXPECT_GE(j["fraction_within_0_5_db"].get<double>(), 0.95);
+    // the demo wafer's design is known: its lock balances the edges only when due
+    ASSERT_TRUE(j.contains("cycles") && j.contains("common_balances"));
+    EXPECT_GT(j["cycles"].get<long>(), 10);
+    EXPECT_LT(j["common_balances"].get<long>(), j["cycles"].get<long>());
     // the session journals every read: the alignment's, the calibration's and the lock's
     const ringalign::Session s = ringalign::loadSession(path);
     EXPECT_TRUE(s.complete);
