@@ -66,8 +66,7 @@ void FastRun::curvaturePolish() {
     // itself (a ring's line width against its code step, which the heater's
     // slope sets) is measured.
     const Eigen::VectorXd designScale = designLogCurvature_.diagonal().cwiseAbs().cwiseSqrt();
-    const Eigen::MatrixXd pull =
-        designScale.cwiseInverse().asDiagonal() * designLogCurvature_ * designScale.cwiseInverse().asDiagonal();
+    const Eigen::MatrixXd pull = normalisedByDiagonal(designLogCurvature_);
     // a rippled design's aligned state can be a saddle along the common mode
     const double rise = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(pull).eigenvalues().maxCoeff();
     const double minDamping = std::max(0.0, rise + 1e-3);

@@ -141,4 +141,9 @@ Eigen::MatrixXd alignedLogDropCurvature(const FilterResponse& response) {
     return h;
 }
 
+Eigen::MatrixXd normalisedByDiagonal(const Eigen::MatrixXd& h) {
+    const Eigen::VectorXd scale = h.diagonal().cwiseAbs().cwiseSqrt();
+    return scale.cwiseInverse().asDiagonal() * h * scale.cwiseInverse().asDiagonal();
+}
+
 }  // namespace ringalign

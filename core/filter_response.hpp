@@ -97,4 +97,9 @@ double wrappedPhaseNorm(const std::vector<double>& phasesRad);
 // drop's second derivatives over its value.
 Eigen::MatrixXd alignedLogDropCurvature(const FilterResponse& response);
 
+// H normalised by its diagonal, D^-1/2 H D^-1/2 with D = |diag H|: how the
+// rings pull on each other (diagonal -1 at a peak), apart from each ring's
+// own width, which a chip's heaters and couplers set.
+Eigen::MatrixXd normalisedByDiagonal(const Eigen::MatrixXd& logCurvature);
+
 }  // namespace ringalign

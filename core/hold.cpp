@@ -127,6 +127,8 @@ void HoldLoop::parkOnLockPoint() {
     objective_.applySettings();
 }
 
+double ringLogCurvature(double halfWidthRad) { return 1.0 / (1.0 - std::cos(halfWidthRad)); }
+
 double readingNoise(const std::vector<double>& readings) {
     const int k = static_cast<int>(readings.size());
     if (k < 2) return 0;
@@ -259,7 +261,7 @@ double HoldLoop::fitRing(int i, double probeRad, double maxMoveRad) {
             codes[i] = c0;
             std::vector<double> base(n_);
             for (int j = 0; j < n_; ++j) base[j] = slope_[j] * driveOf(codes[j]);
-            fits_[i] = RingFitRecord::alongRing(i, std::move(base), theta0 + peakMove);
+            fits_[i] = FitRecord::alongRing(i, std::move(base), theta0 + peakMove);
         }
     } else {  // noise swamped the fit: the best of the three
         fitted_[i] = false;

@@ -1,6 +1,8 @@
 // The lock point on the code grid from the rings' fits jointly (hold_joint.hpp).
 #include "hold_joint.hpp"
 
+#include "filter_response.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -10,8 +12,7 @@ Eigen::MatrixXd normalisedCoupling(const Eigen::MatrixXd& h) {
     if (h.rows() == 0 || h.rows() != h.cols() || !h.allFinite()) return {};
     const Eigen::VectorXd d = h.diagonal();
     if ((d.array() >= 0).any()) return {};
-    const Eigen::VectorXd scale = (-d).cwiseSqrt().cwiseInverse();
-    return -(scale.asDiagonal() * h * scale.asDiagonal());
+    return -normalisedByDiagonal(h);
 }
 
 bool couplingIsTrusted(const Eigen::MatrixXd& coupling, double softestCurvature) {
@@ -21,8 +22,8 @@ bool couplingIsTrusted(const Eigen::MatrixXd& coupling, double softestCurvature)
     return eigen.eigenvalues().minCoeff() >= softestCurvature;
 }
 
-RingFitRecord RingFitRecord::alongRing(int ring, std::vector<double> baseRad, double peakRad) {
-    RingFitRecord r;
+FitRecord FitRecord::alongRing(int ring, std::vector<double> baseRad, double peakRad) {
+    FitRecord r;
     r.directionRad.assign(baseRad.size(), 0.0);
     r.directionRad[ring] = 1.0;
     r.peakStep = peakRad - baseRad[ring];
@@ -31,7 +32,7 @@ RingFitRecord RingFitRecord::alongRing(int ring, std::vector<double> baseRad, do
 }
 
 JointModel jointModel(const Eigen::MatrixXd& coupling, const std::vector<double>& curvature,
-                      const std::vector<RingFitRecord>& fits) {
+                      const std::vector<FitRecord>& fits) {
     const int n = static_cast<int>(coupling.rows());
     Eigen::VectorXd s(n);
     for (int i = 0; i < n; ++i) s(i) = std::sqrt(std::max(curvature[i], 0.0));

@@ -31,11 +31,11 @@ bool couplingIsTrusted(const Eigen::MatrixXd& coupling, double softestCurvature)
 // baseRad + peakStep * directionRad. A one-ring fit moves that ring alone
 // (directionRad its unit vector, peakStep its best phase less its phase at
 // base); a pair fit moves two neighbours by a code each.
-struct RingFitRecord {
+struct FitRecord {
     std::vector<double> baseRad;
     std::vector<double> directionRad;
     double peakStep = 0;
-    static RingFitRecord alongRing(int ring, std::vector<double> baseRad, double peakRad);
+    static FitRecord alongRing(int ring, std::vector<double> baseRad, double peakRad);
 };
 
 // The negative log drop as theta^T M theta - 2 b^T theta plus a constant,
@@ -53,7 +53,7 @@ struct JointModel {
     }
 };
 JointModel jointModel(const Eigen::MatrixXd& coupling, const std::vector<double>& curvaturePerRad2,
-                      const std::vector<RingFitRecord>& fits);
+                      const std::vector<FitRecord>& fits);
 
 // Heaters with phase slopeRad_i * (code_i / codeMax)^2. From `codes`, steps of
 // one code on a run of neighbouring rings the same way (one ring to all of

@@ -137,9 +137,8 @@ void HoldLoop::balanceCommonMode() {
 
 bool HoldLoop::commonBalanceDue() const {
     // Without a design to trust the lock point is each ring's nearest code,
-    // and balancing every cycle keeps its common error down (on maximally
-    // flat designs' chips, 72 % of the time within 0.2 dB on average against
-    // 69 % balancing when due).
+    // and balancing every cycle keeps its common error down (docs/hold.md,
+    // "When to balance": measured on maximally flat designs' chips).
     if (coupling_.rows() != n_) return true;
     if (lastBalanceS_ < 0 || lockReadLow_ || !(commonLossAtWidth_ > 0)) return true;
     // the centre offset that costs a dither's loss: loss grows as offset^p from the edge probes' offset
@@ -180,10 +179,9 @@ void HoldLoop::jointLockPoint() {
     if (coupling_.rows() != n_ || options_.jointSteps == 0) return;
     for (int i = 0; i < n_; ++i)
         if (!fitted_[i] || drive_[i] < 0 || drive_[i] > driveLimit_) return;
-    // each ring's curvature along itself from its measured width: along one
-    // ring 1/drop = A - R cos(delta), so d2 ln(drop) = -R / (A - R) = -1 / (1 - cos hw)
+    // each ring's curvature along itself from its measured width
     std::vector<double> curvature(n_);
-    for (int i = 0; i < n_; ++i) curvature[i] = 1.0 / (1.0 - std::cos(halfWidthRad_[i]));
+    for (int i = 0; i < n_; ++i) curvature[i] = ringLogCurvature(halfWidthRad_[i]);
     const JointModel model = jointModel(coupling_, curvature, fits_);
     if (!model.ok) return;
     const std::vector<double> codes = codesFor(drive_);

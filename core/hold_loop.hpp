@@ -12,6 +12,11 @@ namespace ringalign::hold_detail {
 // of its peak, for a ring whose drop halves at halfWidthRad.
 double phaseForLoss(double loss, double halfWidthRad);
 
+// The log drop's curvature along one ring at its peak, per rad^2, for a ring
+// whose drop halves at halfWidthRad: along one ring 1/drop = A - R cos(delta),
+// so d2 ln(drop) = -R / (A - R) = -1 / (1 - cos hw). Returned positive.
+double ringLogCurvature(double halfWidthRad);
+
 // One reading's noise (standard deviation) from readings of one setting
 // taken in turn, about the straight line through them (three or more):
 // a drift while they were read is not noise.
@@ -58,7 +63,7 @@ private:
     std::vector<double> driftRate_;     // each ring's drift, drive per second, smoothed over the cycles
     std::vector<bool> jumped_;          // relocked this cycle: its moves are no drift
     Eigen::MatrixXd coupling_;          // the design's normalised curvature (empty: unknown)
-    std::vector<RingFitRecord> fits_;   // each ring's last fit, this cycle
+    std::vector<FitRecord> fits_;   // each ring's last fit, this cycle
     std::vector<bool> fitted_;          // ... and whether it holds one since the cycle began
 
     // One paced read at these codes; counts it and watches for a lost filter.

@@ -24,7 +24,7 @@ bool HoldLoop::fitRun(int owner, const FitRun& run) {
     const double curve = lDown - 2 * lLock + lUp;
     if (!(curve < 0)) return false;
     const double step = std::clamp((lDown - lUp) / (2 * curve), -1.5, 1.5);
-    RingFitRecord fit;
+    FitRecord fit;
     fit.baseRad.resize(n_);
     fit.directionRad.assign(n_, 0.0);
     for (int k = 0; k < n_; ++k) fit.baseRad[k] = slope_[k] * driveOf(lock[k]);
@@ -42,7 +42,7 @@ HoldLoop::FitRun HoldLoop::cheaperRun(int i, double* ratio) const {
     if (coupling_.rows() != n_) return best;
     // each ring's log-drop curvature along itself times its code's phase: a code's cost, and the coupling between
     std::vector<double> scale(n_);
-    for (int k = 0; k < n_; ++k) scale[k] = codeStepRad(k) / std::sqrt(1.0 - std::cos(halfWidthRad_[k]));
+    for (int k = 0; k < n_; ++k) scale[k] = codeStepRad(k) * std::sqrt(ringLogCurvature(halfWidthRad_[k]));
     auto cost = [&](int first, int last) {
         double c = 0;
         for (int a = first; a <= last; ++a)

@@ -87,7 +87,7 @@ TEST(HoldJoint, RingFitsInTurnFindTheJointPeakAndItsGridPoint) {
         const Eigen::MatrixXd m = s.asDiagonal() * coupling * s.asDiagonal();
         std::vector<double> codes(n);
         for (int i = 0; i < n; ++i) codes[i] = std::round(g.codeMax * std::sqrt((peak(i) + 0.05) / g.slopeRad[i]));
-        std::vector<RingFitRecord> fits(n);
+        std::vector<FitRecord> fits(n);
         for (int i = 0; i < n; ++i) {
             // ring i's best phase with the others where they are: (M (theta - peak))_i = 0 along ring i
             const Eigen::VectorXd theta = g.phases(codes);
@@ -95,7 +95,7 @@ TEST(HoldJoint, RingFitsInTurnFindTheJointPeakAndItsGridPoint) {
             for (int j = 0; j < n; ++j)
                 if (j != i) off += m(i, j) * (theta(j) - peak(j));
             const double best = peak(i) - off / m(i, i);
-            fits[i] = RingFitRecord::alongRing(i, std::vector<double>(theta.data(), theta.data() + n), best);
+            fits[i] = FitRecord::alongRing(i, std::vector<double>(theta.data(), theta.data() + n), best);
             codes[i] = std::round(g.codeMax * std::sqrt(std::max(best, 0.0) / g.slopeRad[i]));
         }
         const JointModel model = jointModel(coupling, curvature, fits);
@@ -120,8 +120,8 @@ TEST(HoldJoint, RingFitsInTurnFindTheJointPeakAndItsGridPoint) {
 TEST(HoldJoint, KeepsTheCodesWithinTheirRange) {
     const Eigen::MatrixXd coupling = Eigen::MatrixXd::Identity(2, 2);
     // the peak below code 0 on ring 1, above the limit on ring 2
-    const std::vector<RingFitRecord> fits = {RingFitRecord::alongRing(0, {0.0, 0.0}, -1.0),
-                                             RingFitRecord::alongRing(1, {0.0, 0.0}, 20.0)};
+    const std::vector<FitRecord> fits = {FitRecord::alongRing(0, {0.0, 0.0}, -1.0),
+                                             FitRecord::alongRing(1, {0.0, 0.0}, 20.0)};
     const JointModel model = jointModel(coupling, {1.0, 1.0}, fits);
     const std::vector<double> c = descendJointModel(model, {6.0, 6.0}, 255, 200, {1, 199}, 10);
     EXPECT_EQ(c[0], 0);
