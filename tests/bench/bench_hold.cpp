@@ -8,6 +8,8 @@
 //   bench_hold trace DRIFT SECONDS [die|seed|seed@design] [bound] [noise=N]   one hold, a line every 100 reads, then its
 //       relocks, the locked time beyond 0.2 dB by what the reads probed; with bound, the best codes near the
 //       lock's (slow); noise=N another detector noise stream (the bench's is 7)
+//   bench_hold designs          ramp 1 K/s and sine on chips (seeds 21-23) of seven designs `ringalign design`
+//       makes (maximally flat and Chebyshev, 3-6 rings), and the mean within 0.2 dB
 #include <cmath>
 #include <map>
 #include <cstdio>
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include "chip_station.hpp"
+#include "filter_synthesis.hpp"
 #include "hold_run.hpp"
 
 using namespace ringalign;
@@ -174,6 +177,41 @@ void printRow(const Chip& chip, const char* what, const Outcome& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (argc > 1 && std::string(argv[1]) == "designs") {
+        struct Spec {
+            int rings;
+            ResponseShape shape;
+            double bandwidthNm, fsrNm;
+        };
+        const Spec specs[] = {{3, ResponseShape::Butterworth, 0.4, 8},  {4, ResponseShape::Butterworth, 0.4, 8},
+                              {5, ResponseShape::Butterworth, 0.4, 8},  {6, ResponseShape::Butterworth, 0.5, 10},
+                              {3, ResponseShape::Chebyshev, 0.4, 8},    {4, ResponseShape::Chebyshev, 0.3, 6},
+                              {5, ResponseShape::Chebyshev, 0.4, 8}};
+        double sum = 0;
+        int count = 0;
+        for (const Spec& spec : specs) {
+            DesignSpec d;
+            d.rings = spec.rings;
+            d.response = spec.shape;
+            d.rippleDb = 0.1;
+            d.bandwidth3dbNm = spec.bandwidthNm;
+            d.fsrNm = spec.fsrNm;
+            const FilterDesign design = synthesizeDesign(d).design;
+            for (std::uint64_t seed : {21, 22, 23}) {
+                const Chip chip{std::to_string(spec.rings) + (spec.shape == ResponseShape::Butterworth ? " bw " : " ch ") +
+                                    std::to_string(seed),
+                                randomChip(seed, design), 1550.0};
+                for (const char* drift : {"ramp:1", "sine:5:10"}) {
+                    const Outcome o = holdOnce(chip, drift, std::string(drift) == "ramp:1" ? 30 : 60);
+                    printRow(chip, drift, o);
+                    sum += o.run.fractionWithin02Db;
+                    ++count;
+                }
+            }
+        }
+        std::printf("mean within 0.2 dB over %d holds: %.2f %%\n", count, 100 * sum / count);
+        return 0;
+    }
     if (argc > 1 && std::string(argv[1]) == "trace") {
         const std::string drift = argc > 2 ? argv[2] : "ramp:1";
         const double seconds = argc > 3 ? std::atof(argv[3]) : 10;
