@@ -75,16 +75,26 @@ double FilterResponse::alignedDropPower() const {
     return dropPower(zero.data());
 }
 
-double FilterResponse::alignedHalfWidthRad(int ring) const {
+double FilterResponse::halfDropDetuningRad(const std::vector<double>& direction) const {
     const double peak = alignedDropPower();
     std::vector<double> phase(ringCount_, 0.0);
     double lo = 0, hi = M_PI;
     for (int k = 0; k < 50; ++k) {
         const double mid = 0.5 * (lo + hi);
-        phase[ring] = mid;
+        for (int i = 0; i < ringCount_; ++i) phase[i] = mid * direction[i];
         (dropPower(phase.data()) > 0.5 * peak ? lo : hi) = mid;
     }
     return 0.5 * (lo + hi);
+}
+
+double FilterResponse::alignedHalfWidthRad(int ring) const {
+    std::vector<double> direction(ringCount_, 0.0);
+    direction[ring] = 1.0;
+    return halfDropDetuningRad(direction);
+}
+
+double FilterResponse::alignedCommonHalfWidthRad() const {
+    return halfDropDetuningRad(std::vector<double>(ringCount_, 1.0));
 }
 
 double FilterResponse::alignedDropCurvature(int i, int j) const {

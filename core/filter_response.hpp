@@ -43,6 +43,9 @@ public:
     // The detuning of ring `ring` (the others on resonance) at which the drop
     // falls to half its aligned peak; pi when it never does.
     double alignedHalfWidthRad(int ring) const;
+    // The same along the common mode (every ring detuned alike, as a change of
+    // wavelength does): the passband's half-width at half drop, in phase.
+    double alignedCommonHalfWidthRad() const;
     // d^2 |T_D|^2 / (d phi_i d phi_j) with every ring on resonance (central
     // differences): the aligned peak's curvature, negative on the diagonal at a maximum.
     double alignedDropCurvature(int i, int j) const;
@@ -59,6 +62,10 @@ public:
     double dropNumerator() const { return dropNumerator_; }
 
 private:
+    // The detuning t in [0, pi] at which the drop at phases t * direction falls to
+    // half its aligned peak (bisected: pi when it never does).
+    double halfDropDetuningRad(const std::vector<double>& direction) const;
+
     FilterDesign design_;
     int ringCount_;
     std::vector<double> t_;          // through coupling sqrt(1 - kappa^2), per coupler

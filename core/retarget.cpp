@@ -6,8 +6,9 @@
 
 #include <Eigen/Dense>
 
-#include "error.hpp"
 #include "align_fast_detail.hpp"  // fitInverseSinusoid
+#include "common_centre.hpp"
+#include "error.hpp"
 #include "filter_response.hpp"
 #include "run_scaffold.hpp"
 
@@ -21,9 +22,15 @@ void validate(const RetargetOptions& o, int rings) {
     o.design.validate();
     if (o.design.ringCount() != rings || static_cast<int>(o.startCodes.size()) != rings ||
         o.calibration.ringCount() != rings)
-        throw InputError("re-targeting: the design, the start codes and the calibration need one entry per ring");
+        throw InputError(
+            "re-targeting: the design, the start codes and the "
+            "calibration need one entry per ring");
     if (!(o.fullScaleV > 0) || !(o.fromTargetNm > 0) || !(o.toTargetNm > 0))
-        throw InputError("re-targeting: needs positive wavelengths and the heaters' full-scale voltage");
+        throw InputError(
+            "re-targeting: needs positive wavelengths and the "
+            "heaters' full-scale voltage");
+    if (o.polishPasses < 0 || o.centreRounds < 0)
+        throw InputError("re-targeting: polish passes and centring rounds cannot be negative");
 }
 
 }  // namespace
@@ -32,7 +39,8 @@ namespace {
 
 // One choice of whole periods per ring (-1, 0, +1) and the setting it needs.
 struct PeriodSetting {
-    double excess = std::numeric_limits<double>::infinity();  // drive beyond the heaters' range
+    double excess = std::numeric_limits<double>::infinity();  // drive beyond the
+                                                              // heaters' range
     double power = std::numeric_limits<double>::infinity();
     std::vector<double> codes;  // clamped into the range
     // in range and with less power; else nearer the range
@@ -42,25 +50,61 @@ struct PeriodSetting {
     }
 };
 
+// Codes and ring phases under a calibration: each heater's own phase
+// s_j (c / cmax)^2, the rings' through the crosstalk matrix.
+struct HeaterMap {
+    int n = 0;
+    std::vector<double> fullScaleRad;
+    Eigen::MatrixXd crosstalk, inverseCrosstalk;
+    double codeMax = 1, topDrive = 1;
+
+    HeaterMap(const Calibration& calibration, double fullScaleV, double codeMaxIn, double codeLimit)
+        : n(calibration.ringCount()), fullScaleRad(calibration.fullScalePhaseRad(fullScaleV)), codeMax(codeMaxIn) {
+        crosstalk = calibration.hasCrosstalk() ? calibration.crosstalk : Eigen::MatrixXd::Identity(n, n);
+        inverseCrosstalk = crosstalk.inverse();
+        topDrive = (codeLimit / codeMax) * (codeLimit / codeMax);
+    }
+    Eigen::VectorXd ownRad(const std::vector<double>& codes) const {
+        Eigen::VectorXd h(n);
+        for (int j = 0; j < n; ++j) h[j] = fullScaleRad[j] * (codes[j] / codeMax) * (codes[j] / codeMax);
+        return h;
+    }
+    // the drive each heater needs for these own phases (may lie outside [0,
+    // topDrive])
+    double driveFor(int j, double ownPhaseRad) const { return ownPhaseRad / fullScaleRad[j]; }
+    double codeFor(double drive) const { return codeMax * std::sqrt(std::clamp(drive, 0.0, topDrive)); }
+    // codes that move every ring's phase by shift[i] from `codes`, clamped into
+    // the range
+    std::vector<double> shifted(const std::vector<double>& codes, const Eigen::VectorXd& shiftRad) const {
+        const Eigen::VectorXd h = ownRad(codes) + inverseCrosstalk * shiftRad;
+        std::vector<double> out(n);
+        for (int j = 0; j < n; ++j) out[j] = codeFor(driveFor(j, h[j]));
+        return out;
+    }
+    // how far each ring's phase moved from one setting to another
+    std::vector<double> ringShiftRad(const std::vector<double>& from, const std::vector<double>& to) const {
+        const Eigen::VectorXd d = crosstalk * (ownRad(to) - ownRad(from));
+        return std::vector<double>(d.data(), d.data() + n);
+    }
+};
+
 // The heaters' physics of a re-targeting: their phase now, the phase the
 // target needs, the crosstalk to undo.
 struct RetargetPhysics {
+    HeaterMap map;
     int n = 0;
-    std::vector<double> fullScaleRad;
-    Eigen::MatrixXd inverseCrosstalk;
     Eigen::VectorXd ownRad;  // each heater's own phase at the start codes
     double shiftRad = 0;     // every ring's phase change the new target asks for
-    double topDrive = 1, codeMax = 1;
 
     PeriodSetting at(const std::vector<int>& periods) const {
         Eigen::VectorXd want = Eigen::VectorXd::Constant(n, shiftRad);
         for (int i = 0; i < n; ++i) want[i] += kTwoPi * periods[i];
-        const Eigen::VectorXd h = ownRad + inverseCrosstalk * want;
+        const Eigen::VectorXd h = ownRad + map.inverseCrosstalk * want;
         PeriodSetting s{0, 0, std::vector<double>(n)};
         for (int j = 0; j < n; ++j) {
-            const double drive = h[j] / fullScaleRad[j];
-            s.excess += std::max(0.0, -drive) + std::max(0.0, drive - topDrive);
-            s.codes[j] = codeMax * std::sqrt(std::clamp(drive, 0.0, topDrive));
+            const double drive = map.driveFor(j, h[j]);
+            s.excess += std::max(0.0, -drive) + std::max(0.0, drive - map.topDrive);
+            s.codes[j] = map.codeFor(drive);
             s.power += drive;
         }
         return s;
@@ -101,25 +145,81 @@ PeriodSetting bestPeriods(const RetargetPhysics& p) {
 // limit: the nearest one (least drive beyond the range), clamped into it; the
 // run then falls short, and its limits name the rings held at an end.
 std::vector<double> predictRetargetCodes(const RetargetOptions& o, double codeMax, double codeLimit) {
-    RetargetPhysics p;
-    p.n = o.design.ringCount();
-    validate(o, p.n);
-    p.fullScaleRad = o.calibration.fullScalePhaseRad(o.fullScaleV);
-    const Eigen::MatrixXd x =
-        o.calibration.hasCrosstalk() ? o.calibration.crosstalk : Eigen::MatrixXd::Identity(p.n, p.n);
-    p.inverseCrosstalk = x.inverse();
-    // a longer wavelength lowers every ring's round-trip phase by 2 pi dlambda / FSR: the heaters make it up
+    validate(o, o.design.ringCount());
+    RetargetPhysics p{HeaterMap(o.calibration, o.fullScaleV, codeMax, codeLimit), 0, {}, 0};
+    p.n = p.map.n;
+    // a longer wavelength lowers every ring's round-trip phase by 2 pi dlambda /
+    // FSR: the heaters make it up
     const double fsrNm = o.design.lambda0Nm * o.design.lambda0Nm / (o.design.ng * o.design.ringLengthUm * 1e3);
     p.shiftRad = kTwoPi * (o.toTargetNm - o.fromTargetNm) / fsrNm;
-    p.ownRad.resize(p.n);
-    for (int j = 0; j < p.n; ++j) {
-        const double r = o.startCodes[j] / codeMax;
-        p.ownRad[j] = p.fullScaleRad[j] * r * r;
-    }
-    p.topDrive = (codeLimit / codeMax) * (codeLimit / codeMax);
-    p.codeMax = codeMax;
+    p.ownRad = p.map.ownRad(o.startCodes);
     return bestPeriods(p).codes;
 }
+
+namespace {
+
+// Every ring moved alike until the passband's edges, every ring +w and -w
+// from the setting, read alike (common_centre.hpp). The first balance, with
+// the setting's own reading, also gives the scale by which the calibration's
+// common move is wrong, and the later probes are set by it. Up to `rounds`
+// balances of two readings each, the last one not acted on; the setting
+// whose offset came out nearest zero is applied on return, with its reading.
+std::vector<double> centreCommonMode(Objective& objective, const HeaterMap& map, const FilterResponse& response,
+                                     std::vector<double> codes, Reading& here, int rounds) {
+    // the edges at the design's half drop, and at least three codes of the
+    // steepest heater there, so that rounding each ring to its grid is small
+    // beside the probe
+    auto steepestRad = [&] {
+        double s = 0;
+        for (int j = 0; j < map.n; ++j)
+            s = std::max(s, 2 * map.fullScaleRad[j] * std::max(codes[j], 1.0) / (map.codeMax * map.codeMax));
+        return s;
+    };
+    const double halfWidthRad = response.alignedCommonHalfWidthRad();
+    double scale = 1;
+    std::vector<double> best = codes;
+    Reading bestReading = here;
+    double bestOffset = std::numeric_limits<double>::infinity();
+    for (int round = 0; round < rounds; ++round) {
+        // the probe as the calibration's phases count it
+        const double w = std::clamp(halfWidthRad / scale, 3 * steepestRad(), M_PI / 2);
+        std::vector<double> upCodes, downCodes;
+        auto readShifted = [&](double shiftRad, std::vector<double>& applied) {
+            objective.setCodes(map.shifted(codes, Eigen::VectorXd::Constant(map.n, shiftRad)));
+            applied = objective.codes();
+            return objective.read().drop;
+        };
+        const double up = readShifted(w, upCodes), down = readShifted(-w, downCodes);
+        if (!(up > 0) || !(down > 0) || !(here.drop > 0)) break;  // an edge in the noise floor
+        const std::vector<double> upShift = map.ringShiftRad(codes, upCodes),
+                                  downShift = map.ringShiftRad(codes, downCodes);
+        double offset = 0;
+        if (round == 0) {
+            const CommonOffset found =
+                commonOffsetFromEdges(response, upShift, downShift, up / here.drop, down / here.drop, M_PI / 2);
+            offset = found.offsetRad;
+            scale = found.probeScale;
+        } else {
+            offset = commonOffsetFromBalance(response, upShift, downShift, std::log(up / down), M_PI / 2, scale);
+        }
+        if (std::fabs(offset) >= bestOffset) break;  // the last move did not help
+        bestOffset = std::fabs(offset);
+        best = codes;
+        bestReading = here;
+        if (round == rounds - 1) break;
+        // the calibration's phases are `scale` times too small: move by -offset / scale of them
+        objective.setCodes(map.shifted(codes, Eigen::VectorXd::Constant(map.n, -offset / scale)));
+        const std::vector<double> next = objective.codes();
+        if (next == codes) break;
+        codes = next;
+        here = objective.read();
+    }
+    objective.setCodes(best);
+    here = bestReading;
+    return objective.codes();
+}
+
+}  // namespace
 
 AlignmentResult retarget(Objective& objective, const RetargetOptions& o) {
     const int n = objective.ringCount();
@@ -142,10 +242,12 @@ AlignmentResult retarget(Objective& objective, const RetargetOptions& o) {
         // the polish probes a quarter of a ring's half-width of phase either side
         const FilterResponse response(o.design);
         const std::vector<double> fullScale = o.calibration.fullScalePhaseRad(o.fullScaleV);
-        scaffold.beginStage("retarget-polish");
-        for (int pass = 0; pass < o.polishPasses; ++pass)
+        // one pass over every ring: three readings across its setting, the ring to
+        // their sinusoid's peak
+        auto polishPass = [&](int pass) {
             for (int i = 0; i < n; ++i) {
-                // probes half a half-width of phase either side (narrower on the second pass)
+                // probes half a half-width of phase either side (narrower on the second
+                // pass)
                 const double stepRad = 0.5 * response.alignedHalfWidthRad(i) / (pass + 1);
                 // phase per code at this setting: 2 s c / cmax^2
                 const double perCode = 2.0 * fullScale[i] * std::max(codes[i], 1.0) / (codeMax * codeMax);
@@ -180,10 +282,27 @@ AlignmentResult retarget(Objective& objective, const RetargetOptions& o) {
                     }
                 }
             }
+        };
+        // The common mode is centred after the first pass, when the rings are
+        // near enough for the edges to read; the second pass takes out what
+        // the centring's rounding to codes moved between them.
+        const HeaterMap map(o.calibration, o.fullScaleV, codeMax, codeLimit);
+        for (int pass = 0; pass < o.polishPasses; ++pass) {
+            scaffold.beginStage(pass == 0 ? "retarget-polish" : "retarget-refine");
+            polishPass(pass);
+            objective.setCodes(codes);
+            scaffold.endStage(objective.codes(), here);
+            if (pass == 0 && o.centreRounds > 0) {
+                scaffold.beginStage("retarget-centre");
+                // r rounds read 3 r - 1 times: within 10 N reads in all on two rings too
+                const int rounds = std::min(o.centreRounds, 4 * n / 3);
+                codes = centreCommonMode(objective, map, response, objective.codes(), here, rounds);
+                scaffold.endStage(codes, here);
+            }
+        }
         objective.setCodes(codes);
         result.codes = objective.codes();
         result.finalReading = here;
-        scaffold.endStage(result.codes, here);
     });
     return result;
 }

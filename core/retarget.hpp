@@ -22,6 +22,7 @@ struct RetargetOptions {
     FilterDesign design;             // its group index and ring length give the FSR
     double fullScaleV = 0;           // heater volts at the top code
     int polishPasses = 2;            // over every ring, 3 readings per ring each
+    int centreRounds = 3;            // edge balances of 2 readings each, then the passband centred; 0: none
 };
 
 // The settings that predict alignment at the new target (no reading): for
@@ -30,7 +31,7 @@ struct RetargetOptions {
 // falls short, and its limits name the rings held at an end).
 std::vector<double> predictRetargetCodes(const RetargetOptions& options, double codeMax, double codeLimit);
 
-// Predicts, applies and polishes; result.codes applied on return. InputError on bad options.
+// Predicts, applies, polishes and centres; result.codes applied on return. InputError on bad options.
 AlignmentResult retarget(Objective& objective, const RetargetOptions& options);
 
 }  // namespace ringalign

@@ -2,12 +2,16 @@
 // crosstalk, over several seeds, the worst v2pi error (percent) and crosstalk
 // entry error, with the uncertainties the calibration gave and how many
 // entries lie beyond 3 sigma. Run by hand:
-//   build/tests/bench/bench_calibration [seeds=4] [first seed=101] [start: fast|truth]
+//   build/tests/bench/bench_calibration [seeds=4] [first seed=101] [start: fast|truth|retarget]
 // truth: the heaters start exactly aligned (from the chip's own numbers), so
-// the figures are the calibration's alone; fast: aligned by `fast` first.
+// the figures are the calibration's alone (a chip no heater setting within
+// its limits aligns is skipped); fast: aligned by `fast` first.
 // Then re-targeting (core/retarget.hpp) on random chips and designs: aligned
 // by fast, moved by a third of the FSR with fast's calibration: success
-// (drop within 0.2 dB of the aligned filter's) and reads per ring.
+// (drop within 0.2 dB of the aligned filter's), reads (median and worst) and
+// the passband centre's distance from the new target (median, of the runs
+// that aligned), without and with the common-mode centring. `retarget` runs
+// only that part.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +24,7 @@
 #include "alignment.hpp"
 #include "calibration.hpp"
 #include "chip_station.hpp"
+#include "metrics.hpp"
 #include "random_design.hpp"
 #include "retarget.hpp"
 #include "../unit/calibration_test_support.hpp"
@@ -42,9 +47,10 @@ int main(int argc, char** argv) {
     }
     std::printf("%-12s %5s %4s | %9s %9s | %9s %9s | %6s %6s | %s\n", "design", "xt", "N", "v2pi err%", "max 1s %",
                 "xt err", "max 1s", ">3s", "reads", "aligned");
+    if (startMode == "retarget") cases.clear();
     for (const Case& c : cases) {
         double worstV = 0, worstX = 0, sigV = 0, sigX = 0;
-        int beyond = 0, entries = 0, alignedCount = 0;
+        int beyond = 0, entries = 0, alignedCount = 0, measured = 0;
         long reads = 0;
         int n = c.design.ringCount();
         for (int s = 0; s < seeds; ++s) {
@@ -56,7 +62,9 @@ int main(int argc, char** argv) {
             o.design = c.design;
             o.fullScaleV = station.voltageForCode(station.codeMax());
             if (startMode == "truth") {
-                station.setCodes(trulyAlignedCodes(chip, lambda));
+                const std::vector<double> aligned = trulyAlignedCodes(chip, lambda);
+                if (aligned.empty()) continue;  // out of the heaters' reach
+                station.setCodes(aligned);
             } else {
                 FastOptions fast;
                 fast.model.design = c.design;
@@ -64,6 +72,7 @@ int main(int argc, char** argv) {
                 o.fullScalePhaseGuessRad = r.fullScalePhaseRad;  // as `ringalign calibrate` does
             }
             if (station.alignedWithin(0.5)) ++alignedCount;
+            ++measured;
             const long before = station.readCount();
             const Calibration cal = measureCalibration(station, o);
             reads = std::max(reads, station.readCount() - before);
@@ -84,16 +93,21 @@ int main(int argc, char** argv) {
             }
         }
         std::printf("%-12s %5.2f %4d | %9.2f %9.2f | %9.4f %9.4f | %3d/%-3d %5ld | %d/%d\n", c.label.c_str(), c.nn, n,
-                    worstV, sigV, worstX, sigX, beyond, entries, reads, alignedCount, seeds);
+                    worstV, sigV, worstX, sigX, beyond, entries, reads, alignedCount, measured);
         std::fflush(stdout);
     }
-    std::printf("\nre-targeting by FSR/3 with fast's calibration\n%-12s %4s | %8s %10s %10s\n", "design", "N",
-                "aligned", "reads max", "reads/N");
+    std::printf("\nre-targeting by FSR/3 with fast's calibration: aligned, median and worst reads, median centre error;\n"
+                "without the common-mode centring | with it (the default)\n%-14s %4s | %8s %7s %7s %8s | %8s %7s %7s %8s "
+                "%8s\n",
+                "design", "N", "aligned", "median", "max", "centre", "aligned", "median", "max", "centre", "max / N");
     std::vector<FilterDesign> designs = {loadDesign("paper5"), loadDesign("tworing")};
     for (std::uint64_t s : {7ull, 8ull, 9ull}) designs.push_back(randomDesign(s, 2, 6).design);
+    for (std::uint64_t s : {10ull, 11ull, 12ull}) designs.push_back(randomDesign(s, 7, 12).design);
     for (const FilterDesign& design : designs) {
-        int ok = 0, tried = 0;
-        long worst = 0;
+        int tried = 0;
+        int ok[2] = {0, 0};
+        std::vector<long> stepReads[2];
+        std::vector<double> centreErrorPm[2];
         for (int s = 0; s < seeds; ++s) {
             const std::uint64_t seed = firstSeed + s;
             const double from = design.lambda0Nm, to = from + design.fsrEstimateNm() / 3;
@@ -110,13 +124,32 @@ int main(int argc, char** argv) {
             r.fromTargetNm = from;
             r.toTargetNm = to;
             r.design = design;
-            station.setWavelengthNm(to);
-            const AlignmentResult moved = retarget(station, r);
-            worst = std::max(worst, moved.reads);
-            if (station.alignedWithin(0.2)) ++ok;
+            for (int centred = 0; centred < 2; ++centred) {
+                station.setWavelengthNm(from);
+                station.setCodes(aligned.codes);
+                station.setWavelengthNm(to);
+                r.centreRounds = centred ? RetargetOptions{}.centreRounds : 0;
+                const AlignmentResult moved = retarget(station, r);
+                stepReads[centred].push_back(moved.reads);
+                if (!station.alignedWithin(0.2)) continue;
+                ++ok[centred];
+                const double halfFsr = design.fsrEstimateNm() / 2;
+                const PassbandMetrics m = measurePassband(station.measureSpectrum(to - halfFsr, to + halfFsr, 4001), to);
+                centreErrorPm[centred].push_back(std::fabs(m.centerNm - to) * 1e3);
+            }
         }
-        std::printf("%-12s %4d | %4d/%-3d %10ld %10.1f\n", design.name.c_str(), design.ringCount(), ok, tried, worst,
-                    static_cast<double>(worst) / design.ringCount());
+        std::printf("%-14s %4d", design.name.c_str(), design.ringCount());
+        for (int centred = 0; centred < 2; ++centred) {
+            std::vector<long>& v = stepReads[centred];
+            std::sort(v.begin(), v.end());
+            const long median = v.empty() ? 0 : v[v.size() / 2], worst = v.empty() ? 0 : v.back();
+            std::vector<double>& e = centreErrorPm[centred];
+            std::sort(e.begin(), e.end());
+            const double centre = e.empty() ? std::nan("") : e[e.size() / 2];
+            std::printf(" | %4d/%-3d %7ld %7ld %5.1f pm", ok[centred], tried, median, worst, centre);
+            if (centred) std::printf(" %8.1f", static_cast<double>(worst) / design.ringCount());
+        }
+        std::printf("\n");
         std::fflush(stdout);
     }
     return 0;

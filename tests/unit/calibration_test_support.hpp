@@ -20,7 +20,9 @@ inline ChipSpec crosstalkChip(std::uint64_t seed, const FilterDesign& design, do
     return c;
 }
 
-// Codes putting every ring on resonance at the wavelength, from the chip's own numbers.
+// Codes putting every ring on resonance at the wavelength, from the chip's own
+// numbers; empty when no choice of periods (up to six rings) keeps every heater
+// within its limit.
 inline std::vector<double> trulyAlignedCodes(const ChipSpec& chip, double wavelengthNm) {
     const int n = chip.ringCount();
     const SimulatedChip sim(chip);

@@ -260,9 +260,10 @@ TEST(Retarget, TableThreeStepsReTargetWithinTenReadsPerRing) {
     const PaperTables t = computePaperTables(o);
     ASSERT_EQ(t.table3.size(), 8u);
     EXPECT_TRUE(t.table3[0].success);
-    // a step after an aligned one re-targets: within 10 N reads. Today 5 of its
-    // 7 steps align; the other two end 0.04-0.05 nm off (the prediction knows
-    // no crosstalk from fast, and the polish does not recover it all).
+    // a step after an aligned one re-targets: within 10 N reads. Today 6 of its
+    // 7 steps align (5 before the common-mode centring, which took the two
+    // that ended 0.04-0.05 nm off); the last ends 1.4 dB low, the prediction
+    // from fast's heater slopes too far off for the polish.
     int retargeted = 0, aligned = 0;
     for (size_t k = 1; k < t.table3.size(); ++k) {
         if (!t.table3[k - 1].success) continue;
@@ -271,7 +272,7 @@ TEST(Retarget, TableThreeStepsReTargetWithinTenReadsPerRing) {
         EXPECT_LE(t.table3[k].reads, 10 * 5) << t.table3[k].label;
     }
     EXPECT_GE(retargeted, 4);
-    EXPECT_GE(aligned, retargeted - 2);
+    EXPECT_GE(aligned, retargeted - 1);
     EXPECT_NE(t.toText().find("reads"), std::string::npos);
 }
 
