@@ -111,6 +111,10 @@ struct FastOptions {
         // evenly in power (unknown slope), or over one period (known slope).
         int firstCycleSamples = 8;
         int firstCycleSamplesKnownSlope = 3;
+        // Power law: the whole-range line moves the ring's neighbours' heaters
+        // back by their estimated crosstalk, so they stay where they are and
+        // the fitted slope is the ring's own (their drift biased it low).
+        bool compensateWideLine = true;
         // Phase offsets of the two probes either side in later cycles: wide
         // where the fit is exact, narrow where crosstalk bends the line.
         double probeOffsetKnownSlopeRad = 2.0943951023931957;  // 2 pi / 3

@@ -86,6 +86,7 @@ CommonOffset commonOffsetFromEdges(const FilterResponse& response, const std::ve
     const double logK = rootNearestZero(fallMismatch, limitLogK);
     if (std::isfinite(logK)) {
         fallMismatch(logK);
+        out.explained = std::fabs(out.offsetRad) < limitRad;
         return out;
     }
     // the probes fell more (less) than any scale in range explains: the widest

@@ -20,6 +20,10 @@ namespace ringalign {
 struct CommonOffset {
     double offsetRad = 0;
     double probeScale = 1;
+    // false: no offset and scale in range give these readings (a filter not
+    // near its passband's top, or not this design); the figures are then the
+    // nearest ends and mean nothing
+    bool explained = false;
 };
 
 // From the probes' readings alone, given the scale: e such that the design,
@@ -32,7 +36,7 @@ double commonOffsetFromBalance(const FilterResponse& response, const std::vector
 
 // With the setting's own reading too (the readings as ratios to it): both
 // the offset and the scale, the scale from how far the probes fell, in
-// [0.25, 4].
+// [0.25, 4] (CommonOffset::explained says whether both were found there).
 CommonOffset commonOffsetFromEdges(const FilterResponse& response, const std::vector<double>& upShiftRad,
                                    const std::vector<double>& downShiftRad, double upOverCentre, double downOverCentre,
                                    double limitRad);

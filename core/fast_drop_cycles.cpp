@@ -16,6 +16,12 @@ double FastRun::dropStep(int ring, bool wide) {
     samples.add(codes_[ring], drive(codes_[ring]), here);
     std::vector<double> settings;
     const bool measureSlope = wide && power_;
+    // the neighbours held on resonance along the line (DropCycles::compensateWideLine)
+    if (measureSlope && opt_.cycles.compensateWideLine) beginCompensatedLine(ring);
+    struct LineEnds {
+        CompensatedLine& line;
+        ~LineEnds() { line.ring = -1; }
+    } lineEnds{line_};
     if (measureSlope) {
         // the whole range, evenly in power: the fit also measures the slope
         const int m = std::max(4, opt_.cycles.firstCycleSamples);

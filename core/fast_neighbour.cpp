@@ -123,13 +123,8 @@ double FastRun::crosstalkOverPeriod(int ring, double reference, double halfWidth
 double FastRun::measureBeforeCrosstalk(int ring) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const int before = ring - 1;
-    const double guess = opt_.through.neighbourCrosstalkGuess;
     // pairs not measured: the median of those measured, else the guess
-    std::vector<double> known;
-    for (double x : measuredCrosstalk_)
-        if (!std::isnan(x)) known.push_back(x);
-    const double estimate = known.empty() ? guess : upperMedian(known);
-    double pair = std::isnan(measuredCrosstalk_[ring]) ? estimate : measuredCrosstalk_[ring];
+    double pair = crosstalkEstimate(ring, before);
     // the ring before's sweeps below compensate its own neighbour with its pair's estimate
     const double beforePair = crosstalkEstimate_;
     auto done = [&](double tuned) {

@@ -137,6 +137,7 @@ void FastRun::sampleRing(int ring, const std::vector<double>& settings, Samples&
     for (double setting : settings) {
         std::vector<double> request = codes_;
         request[ring] = integer_ ? std::round(setting) : setting;
+        if (line_.ring == ring) compensateLine(request);
         if (samples.has(request[ring])) continue;
         std::vector<double> applied;
         const Reading r = readAt(request, &applied);
@@ -145,10 +146,39 @@ void FastRun::sampleRing(int ring, const std::vector<double>& settings, Samples&
     }
 }
 
+void FastRun::beginCompensatedLine(int ring) {
+    line_ = CompensatedLine{ring, drive(codes_[ring]), {}, {}, {}};
+    for (int j : {ring - 1, ring + 1}) {
+        if (j < 0 || j >= rings_) continue;
+        line_.neighbour.push_back(j);
+        line_.crosstalk.push_back(crosstalkEstimate(ring, j));
+        line_.neighbourStartDrive.push_back(drive(codes_[j]));
+    }
+}
+
+void FastRun::compensateLine(std::vector<double>& codes) {
+    const double shift = drive(codes[line_.ring]) - line_.startDrive;
+    for (size_t k = 0; k < line_.neighbour.size(); ++k) {
+        const int j = line_.neighbour[k];
+        const double d = std::clamp(line_.neighbourStartDrive[k] - line_.crosstalk[k] * shift, 0.0, drive(topSetting(j)));
+        const double c = codeForDrive(d);
+        codes[j] = integer_ ? std::round(c) : c;
+    }
+}
+
+double FastRun::crosstalkEstimate(int heater, int onto) const {
+    if (onto == heater - 1 && !std::isnan(measuredCrosstalk_[heater])) return measuredCrosstalk_[heater];
+    std::vector<double> known;
+    for (double x : measuredCrosstalk_)
+        if (!std::isnan(x)) known.push_back(x);
+    return known.empty() ? opt_.through.neighbourCrosstalkGuess : upperMedian(known);
+}
+
 // Moves ring `ring` to its setting and marks whether a reading there exists.
 double FastRun::moveRing(int ring, double setting, const Samples& samples) {
     const double before = codes_[ring];
     codes_[ring] = setting;
+    if (line_.ring == ring) compensateLine(codes_);  // as the line's readings were taken
     haveCurrent_ = false;
     for (size_t k = 0; k < samples.code.size(); ++k)
         if (samples.code[k] == setting) {  // a reading of exactly this setting: reuse it

@@ -144,8 +144,26 @@ private:
     // The phase ring `ring` moves by from one setting to another (wrapped
     // under the linear law, where the range is one period).
     double phaseBetween(int ring, double fromCode, double toCode) const;
-    // Reads ring `ring` at each requested setting (others held), skipping repeats.
+    // Reads ring `ring` at each requested setting (others held, or following
+    // the compensated line), skipping repeats.
     void sampleRing(int ring, const std::vector<double>& settings, Samples& samples);
+    // A line of one ring along which its neighbours' heaters are taken back by
+    // their estimated crosstalk onto them (DropCycles::compensateWideLine):
+    // ring -1, none.
+    struct CompensatedLine {
+        int ring = -1;
+        double startDrive = 0;
+        std::vector<int> neighbour;
+        std::vector<double> crosstalk, neighbourStartDrive;  // per neighbour
+    };
+    CompensatedLine line_;
+    void beginCompensatedLine(int ring);
+    // With codes[line_.ring] set, the neighbours' codes that follow it.
+    void compensateLine(std::vector<double>& codes);
+    // Heater `heater`'s crosstalk onto ring `onto`, in that ring's drive per
+    // the heater's: measured for the ring before, else the median of those
+    // measured, else the guess (ThroughPass::neighbourCrosstalkGuess).
+    double crosstalkEstimate(int heater, int onto) const;
     // The setting whose predicted value is highest (core/fast_run.cpp).
     template <typename Predict>
     double chooseSetting(int ring, double bestPhaseRad, double nearSetting, Predict predict) const;

@@ -175,6 +175,11 @@ std::vector<double> centreCommonMode(Objective& objective, const HeaterMap& map,
             s = std::max(s, 2 * map.fullScaleRad[j] * std::max(codes[j], 1.0) / (map.codeMax * map.codeMax));
         return s;
     };
+    // a heater held at an end of its range cannot take its share of a common
+    // move (and the run's limits name it): no centring then
+    const double topCode = map.codeFor(map.topDrive);
+    for (double c : codes)
+        if (c <= 0 || c >= topCode) return codes;
     const double halfWidthRad = response.alignedCommonHalfWidthRad();
     double scale = 1;
     std::vector<double> best = codes;
@@ -197,6 +202,7 @@ std::vector<double> centreCommonMode(Objective& objective, const HeaterMap& map,
         if (round == 0) {
             const CommonOffset found =
                 commonOffsetFromEdges(response, upShift, downShift, up / here.drop, down / here.drop, M_PI / 2);
+            if (!found.explained) break;  // not near the passband's top: nothing to centre
             offset = found.offsetRad;
             scale = found.probeScale;
         } else {

@@ -3,7 +3,9 @@
 // and abort. Full 10,000-trial figures: tests/bench/bench_fast.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "align_fast_detail.hpp"
@@ -200,7 +202,10 @@ TEST(FastHardware, AlignsMostRandomChipsWithinTheirReadBudget) {
     }
     EXPECT_EQ(aligned, trials);
     std::nth_element(reads.begin(), reads.begin() + trials / 2, reads.end());
-    EXPECT_LE(reads[trials / 2], 400);
+    // 401 here since the wide line holds the neighbours (at most 400 before): the
+    // slopes it measures are right, and the later stages' probes, in phase,
+    // come out a few codes smaller
+    EXPECT_LE(reads[trials / 2], 410);
 }
 
 TEST(FastHardware, HardPathRunsAgainFromTheSecondHomeAndKeepsTheBetter) {
@@ -320,4 +325,34 @@ TEST(FastHardware, SessionParametersRecordTheFastSettings) {
     ASSERT_EQ(p["fast"]["retry_home_drive_fractions"].size(), 1u);
     EXPECT_DOUBLE_EQ(p["fast"]["retry_home_drive_fractions"][0].get<double>(), 0.3);
     EXPECT_DOUBLE_EQ(p["fast"]["home_drive_fraction"].get<double>(), 0.5);
+}
+
+// The first (wide) drop cycle fits each heater's slope along its whole range.
+// Without its neighbours taken back by their crosstalk they drift along that
+// line and the fit comes out low (on paper5 chips with 5 % nearest-neighbour
+// crosstalk 15 % at the median); with them held, 2.4 %.
+TEST(FastHardware, WideLineMeasuresEachHeatersSlopeDespiteCrosstalk) {
+    const FilterDesign design = loadDesign("paper5");
+    std::vector<double> errors[2];
+    for (int compensated = 0; compensated < 2; ++compensated)
+        for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+            ChipSpec spec = randomChip(seed, design);
+            setNearestNeighbourCrosstalk(spec, 0.05);
+            ChipStation station(spec, 1550.0, seed);
+            FastOptions options;
+            options.model.design = design;
+            options.cycles.compensateWideLine = compensated == 1;
+            const AlignmentResult r = alignFast(station, options);
+            ASSERT_EQ(r.fullScalePhaseRad.size(), 5u);
+            for (int i = 0; i < 5; ++i) {
+                const double truth = 2 * M_PI * std::pow(spec.vMax / spec.v2piV[i], 2);
+                errors[compensated].push_back(std::fabs(r.fullScalePhaseRad[i] / truth - 1));
+            }
+        }
+    for (std::vector<double>& e : errors) std::sort(e.begin(), e.end());
+    const double without = errors[0][errors[0].size() / 2], with = errors[1][errors[1].size() / 2];
+    std::printf("median slope error: %.1f %% with the neighbours drifting, %.1f %% held (worst %.1f %%)\n",
+                100 * without, 100 * with, 100 * errors[1].back());
+    EXPECT_LT(with, 0.03);
+    EXPECT_GT(without, 2 * with);
 }

@@ -260,10 +260,10 @@ TEST(Retarget, TableThreeStepsReTargetWithinTenReadsPerRing) {
     const PaperTables t = computePaperTables(o);
     ASSERT_EQ(t.table3.size(), 8u);
     EXPECT_TRUE(t.table3[0].success);
-    // a step after an aligned one re-targets: within 10 N reads. Today 6 of its
-    // 7 steps align (5 before the common-mode centring, which took the two
-    // that ended 0.04-0.05 nm off); the last ends 1.4 dB low, the prediction
-    // from fast's heater slopes too far off for the polish.
+    // a step after an aligned one re-targets: within 10 N reads. Today 5 of the
+    // 6 re-targeted steps align, each centred within 0.01 nm; the other ends
+    // 0.24 dB low, its rings a code or two apart. (Before the common-mode
+    // centring 5 of 7, two of them 0.04-0.05 nm off the target.)
     int retargeted = 0, aligned = 0;
     for (size_t k = 1; k < t.table3.size(); ++k) {
         if (!t.table3[k - 1].success) continue;

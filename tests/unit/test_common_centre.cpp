@@ -72,6 +72,7 @@ TEST(CommonCentre, EdgeReadingsGiveTheOffsetAndTheScale) {
                 const CommonOffset both = commonOffsetFromEdges(r, up, down, upDrop / centre, downDrop / centre, M_PI / 2);
                 EXPECT_NEAR(both.offsetRad, offset, 1e-4 * w) << d.name << " scale " << scale;
                 EXPECT_NEAR(both.probeScale, scale, 1e-3) << d.name << " offset " << offset;
+                EXPECT_TRUE(both.explained);
             }
     }
 }
@@ -83,6 +84,8 @@ TEST(CommonCentre, ABalanceBeyondTheDesignsPointsToTheEnd) {
     // the upper edge reads far below the lower: the filter sits up, beyond the limit searched
     EXPECT_DOUBLE_EQ(commonOffsetFromBalance(r, up, down, -50.0, 0.1 * w), 0.1 * w);
     EXPECT_DOUBLE_EQ(commonOffsetFromBalance(r, up, down, 50.0, 0.1 * w), -0.1 * w);
+    // both edges above the setting's own reading: no passband top of this design reads so
+    EXPECT_FALSE(commonOffsetFromEdges(r, up, down, 2.0, 2.0, M_PI / 2).explained);
     EXPECT_THROW(commonOffsetFromBalance(r, {w}, down, 0.0, w), InputError);
     EXPECT_THROW(commonOffsetFromEdges(r, up, down, 0.0, 1.0, w), InputError);
 }
