@@ -262,8 +262,8 @@ TEST(Retarget, TableThreeStepsReTargetWithinTenReadsPerRing) {
     EXPECT_TRUE(t.table3[0].success);
     // a step after an aligned one re-targets: within 10 N reads. Today 5 of the
     // 6 re-targeted steps align, each centred within 0.01 nm; the other ends
-    // 0.24 dB low, its rings a code or two apart. (Before the common-mode
-    // centring 5 of 7, two of them 0.04-0.05 nm off the target.)
+    // 0.24 dB low. (Before the common-mode centring 5 of 7, two of them
+    // 0.04-0.05 nm off the target.)
     int retargeted = 0, aligned = 0;
     for (size_t k = 1; k < t.table3.size(); ++k) {
         if (!t.table3[k - 1].success) continue;
