@@ -282,6 +282,19 @@ LmResult fitFrom(const Model& model, Eigen::VectorXd p) {
     return levenbergMarquardt(model, fit.p, all, 200);
 }
 
+// From a start whose slopes are already known well (fast's, measured with
+// the neighbours held): everything but the slopes first, so the couplers and
+// crosstalk settle around them instead of trading against them, then all.
+LmResult fitSlopesHeld(const Model& model, Eigen::VectorXd p) {
+    const Layout& lay = model.layout();
+    std::vector<bool> held(lay.size(), true);
+    for (int j = 0; j < lay.n; ++j) held[lay.slope() + j] = false;
+    LmResult fit = levenbergMarquardt(model, p, held, 60);
+    if (!std::isfinite(fit.cost)) fit.p = p;
+    std::vector<bool> all(lay.size(), true);
+    return levenbergMarquardt(model, fit.p, all, 200);
+}
+
 // From one start, the readings near the start first and then ever further
 // out along each sweep, so the fit follows the chip from where the filter is
 // aligned (and the start is right) instead of meeting the far readings' local minima.
@@ -319,6 +332,7 @@ FitOutput fitCalibration(const FitInput& in) {
     gridStart(model, grid, in);
     starts.push_back(grid);
     LmResult fit;
+    if (!in.slopeGuessRad.empty()) fit = fitSlopesHeld(model, starts.front());
     for (const Eigen::VectorXd& start : starts) {
         LmResult f = fitFrom(model, start);
         if (f.cost < fit.cost) fit = f;
