@@ -160,7 +160,8 @@ void FastRun::compensateLine(std::vector<double>& codes) {
     const double shift = drive(codes[line_.ring]) - line_.startDrive;
     for (size_t k = 0; k < line_.neighbour.size(); ++k) {
         const int j = line_.neighbour[k];
-        const double d = std::clamp(line_.neighbourStartDrive[k] - line_.crosstalk[k] * shift, 0.0, drive(topSetting(j)));
+        const double d =
+            std::clamp(line_.neighbourStartDrive[k] - line_.crosstalk[k] * shift, 0.0, drive(topSetting(j)));
         const double c = codeForDrive(d);
         codes[j] = integer_ ? std::round(c) : c;
     }

@@ -22,13 +22,9 @@ void validate(const RetargetOptions& o, int rings) {
     o.design.validate();
     if (o.design.ringCount() != rings || static_cast<int>(o.startCodes.size()) != rings ||
         o.calibration.ringCount() != rings)
-        throw InputError(
-            "re-targeting: the design, the start codes and the "
-            "calibration need one entry per ring");
+        throw InputError("re-targeting: the design, the start codes and the calibration need one entry per ring");
     if (!(o.fullScaleV > 0) || !(o.fromTargetNm > 0) || !(o.toTargetNm > 0))
-        throw InputError(
-            "re-targeting: needs positive wavelengths and the "
-            "heaters' full-scale voltage");
+        throw InputError("re-targeting: needs positive wavelengths and the heaters' full-scale voltage");
     if (o.polishPasses < 0 || o.centreRounds < 0)
         throw InputError("re-targeting: polish passes and centring rounds cannot be negative");
 }
@@ -39,8 +35,7 @@ namespace {
 
 // One choice of whole periods per ring (-1, 0, +1) and the setting it needs.
 struct PeriodSetting {
-    double excess = std::numeric_limits<double>::infinity();  // drive beyond the
-                                                              // heaters' range
+    double excess = std::numeric_limits<double>::infinity();  // drive beyond the heaters' range
     double power = std::numeric_limits<double>::infinity();
     std::vector<double> codes;  // clamped into the range
     // in range and with less power; else nearer the range
@@ -69,12 +64,10 @@ struct HeaterMap {
         for (int j = 0; j < n; ++j) h[j] = fullScaleRad[j] * (codes[j] / codeMax) * (codes[j] / codeMax);
         return h;
     }
-    // the drive each heater needs for these own phases (may lie outside [0,
-    // topDrive])
+    // the drive each heater needs for these own phases (may lie outside [0, topDrive])
     double driveFor(int j, double ownPhaseRad) const { return ownPhaseRad / fullScaleRad[j]; }
     double codeFor(double drive) const { return codeMax * std::sqrt(std::clamp(drive, 0.0, topDrive)); }
-    // codes that move every ring's phase by shift[i] from `codes`, clamped into
-    // the range
+    // codes that move every ring's phase by shift[i] from `codes`, clamped into the range
     std::vector<double> shifted(const std::vector<double>& codes, const Eigen::VectorXd& shiftRad) const {
         const Eigen::VectorXd h = ownRad(codes) + inverseCrosstalk * shiftRad;
         std::vector<double> out(n);
@@ -148,8 +141,7 @@ std::vector<double> predictRetargetCodes(const RetargetOptions& o, double codeMa
     validate(o, o.design.ringCount());
     RetargetPhysics p{HeaterMap(o.calibration, o.fullScaleV, codeMax, codeLimit), 0, {}, 0};
     p.n = p.map.n;
-    // a longer wavelength lowers every ring's round-trip phase by 2 pi dlambda /
-    // FSR: the heaters make it up
+    // a longer wavelength lowers every ring's round-trip phase by 2 pi dlambda / FSR: the heaters make it up
     const double fsrNm = o.design.lambda0Nm * o.design.lambda0Nm / (o.design.ng * o.design.ringLengthUm * 1e3);
     p.shiftRad = kTwoPi * (o.toTargetNm - o.fromTargetNm) / fsrNm;
     p.ownRad = p.map.ownRad(o.startCodes);
@@ -166,9 +158,8 @@ namespace {
 // whose offset came out nearest zero is applied on return, with its reading.
 std::vector<double> centreCommonMode(Objective& objective, const HeaterMap& map, const FilterResponse& response,
                                      std::vector<double> codes, Reading& here, int rounds) {
-    // the edges at the design's half drop, and at least three codes of the
-    // steepest heater there, so that rounding each ring to its grid is small
-    // beside the probe
+    // the edges at the design's half drop, and at least three codes of the steepest
+    // heater there, so that rounding each ring to its grid is small beside the probe
     auto steepestRad = [&] {
         double s = 0;
         for (int j = 0; j < map.n; ++j)
@@ -225,6 +216,50 @@ std::vector<double> centreCommonMode(Objective& objective, const HeaterMap& map,
     return objective.codes();
 }
 
+// One pass over every ring: three readings across its setting fix the exact
+// sinusoid of 1/drop along its phase, and the ring goes to its peak when the
+// reading there is no lower. Probes half a half-width of phase either side
+// (narrower on later passes).
+void polishPass(Objective& objective, const FilterResponse& response, const std::vector<double>& fullScale,
+                double codeMax, double codeLimit, int pass, std::vector<double>& codes, Reading& here) {
+    const int n = objective.ringCount();
+    for (int i = 0; i < n; ++i) {
+        // probes half a half-width of phase either side (narrower on the second pass)
+        const double stepRad = 0.5 * response.alignedHalfWidthRad(i) / (pass + 1);
+        // phase per code at this setting: 2 s c / cmax^2
+        const double perCode = 2.0 * fullScale[i] * std::max(codes[i], 1.0) / (codeMax * codeMax);
+        const double step = std::max(1.0, std::round(stepRad / perCode));
+        std::vector<double> trial = codes;
+        auto phaseAt = [&](double c) { return fullScale[i] * (c / codeMax) * (c / codeMax); };
+        std::vector<double> theta = {phaseAt(codes[i])}, drop = {here.drop};
+        for (double c : {codes[i] - step, codes[i] + step}) {
+            trial[i] = std::clamp(c, 0.0, codeLimit);
+            objective.setCodes(trial);
+            const double applied = objective.codes()[i];
+            if (applied == codes[i]) continue;
+            theta.push_back(phaseAt(applied));
+            drop.push_back(objective.read().drop);
+        }
+        // along one ring 1/drop is exactly a sinusoid of its phase: three
+        // readings fix it, and its peak is where the ring is on resonance
+        double best = codes[i];
+        const fast_detail::InverseSinusoid fit = fast_detail::fitInverseSinusoid(theta, drop);
+        if (theta.size() >= 3 && fit.ok) {
+            double target = fit.bestPhaseRad();
+            target += 2 * M_PI * std::round((theta[0] - target) / (2 * M_PI));  // the period it is in
+            if (target >= 0) best = std::clamp(codeMax * std::sqrt(target / fullScale[i]), 0.0, codeLimit);
+        }
+        trial[i] = std::round(best);
+        if (trial[i] != codes[i]) {
+            objective.setCodes(trial);
+            const Reading r = objective.read();
+            if (r.drop >= here.drop) {
+                codes = objective.codes();
+                here = r;
+            }
+        }
+    }
+}
 }  // namespace
 
 AlignmentResult retarget(Objective& objective, const RetargetOptions& o) {
@@ -245,57 +280,14 @@ AlignmentResult retarget(Objective& objective, const RetargetOptions& o) {
         codes = objective.codes();
         Reading here = objective.read();
         scaffold.endStage(codes, here);
-        // the polish probes a quarter of a ring's half-width of phase either side
         const FilterResponse response(o.design);
-        const std::vector<double> fullScale = o.calibration.fullScalePhaseRad(o.fullScaleV);
-        // one pass over every ring: three readings across its setting, the ring to
-        // their sinusoid's peak
-        auto polishPass = [&](int pass) {
-            for (int i = 0; i < n; ++i) {
-                // probes half a half-width of phase either side (narrower on the second
-                // pass)
-                const double stepRad = 0.5 * response.alignedHalfWidthRad(i) / (pass + 1);
-                // phase per code at this setting: 2 s c / cmax^2
-                const double perCode = 2.0 * fullScale[i] * std::max(codes[i], 1.0) / (codeMax * codeMax);
-                const double step = std::max(1.0, std::round(stepRad / perCode));
-                std::vector<double> trial = codes;
-                auto phaseAt = [&](double c) { return fullScale[i] * (c / codeMax) * (c / codeMax); };
-                std::vector<double> theta = {phaseAt(codes[i])}, drop = {here.drop};
-                for (double c : {codes[i] - step, codes[i] + step}) {
-                    trial[i] = std::clamp(c, 0.0, codeLimit);
-                    objective.setCodes(trial);
-                    const double applied = objective.codes()[i];
-                    if (applied == codes[i]) continue;
-                    theta.push_back(phaseAt(applied));
-                    drop.push_back(objective.read().drop);
-                }
-                // along one ring 1/drop is exactly a sinusoid of its phase: three
-                // readings fix it, and its peak is where the ring is on resonance
-                double best = codes[i];
-                const fast_detail::InverseSinusoid fit = fast_detail::fitInverseSinusoid(theta, drop);
-                if (theta.size() >= 3 && fit.ok) {
-                    double target = fit.bestPhaseRad();
-                    target += 2 * M_PI * std::round((theta[0] - target) / (2 * M_PI));  // the period it is in
-                    if (target >= 0) best = std::clamp(codeMax * std::sqrt(target / fullScale[i]), 0.0, codeLimit);
-                }
-                trial[i] = std::round(best);
-                if (trial[i] != codes[i]) {
-                    objective.setCodes(trial);
-                    const Reading r = objective.read();
-                    if (r.drop >= here.drop) {
-                        codes = objective.codes();
-                        here = r;
-                    }
-                }
-            }
-        };
+        const HeaterMap map(o.calibration, o.fullScaleV, codeMax, codeLimit);
         // The common mode is centred after the first pass, when the rings are
         // near enough for the edges to read; the second pass takes out what
         // the centring's rounding to codes moved between them.
-        const HeaterMap map(o.calibration, o.fullScaleV, codeMax, codeLimit);
         for (int pass = 0; pass < o.polishPasses; ++pass) {
             scaffold.beginStage(pass == 0 ? "retarget-polish" : "retarget-refine");
-            polishPass(pass);
+            polishPass(objective, response, map.fullScaleRad, codeMax, codeLimit, pass, codes, here);
             objective.setCodes(codes);
             scaffold.endStage(objective.codes(), here);
             if (pass == 0 && o.centreRounds > 0) {
