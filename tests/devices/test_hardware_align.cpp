@@ -73,8 +73,8 @@ TEST_P(HardwareAlign, FastAlignsADemoDieThroughTheEmulator) {
     EXPECT_TRUE(o.heatersWithinLimit);
     // the through pass sweeps on board: fewer round trips than readings. The
     // issue's 200 is not met since the wide drop cycle holds the neighbours
-    // (239 here, 198 before: with right slopes the joint stage's probes come
-    // out a few codes smaller and it read 59 times instead of 31 on this die)
+    // (239 here, 198 before: with right slopes the joint stage read 59 times
+    // instead of 31 on this die; docs/fast-method.md#drop-cycles)
     EXPECT_LT(o.boardRoundTrips, 250);
     EXPECT_GT(o.reads, o.boardRoundTrips + 100);
     EXPECT_EQ(o.laserRoundTrips, 0) << "the laser stays put during an alignment";

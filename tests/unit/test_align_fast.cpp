@@ -203,8 +203,8 @@ TEST(FastHardware, AlignsMostRandomChipsWithinTheirReadBudget) {
     EXPECT_EQ(aligned, trials);
     std::nth_element(reads.begin(), reads.begin() + trials / 2, reads.end());
     // 401 here since the wide line holds the neighbours (at most 400 before): the
-    // slopes it measures are right, and the later stages' probes, in phase,
-    // come out a few codes smaller
+    // slopes it measures are right, and the stages after it read a little
+    // more (docs/fast-method.md#drop-cycles)
     EXPECT_LE(reads[trials / 2], 410);
 }
 
