@@ -72,9 +72,8 @@ CommonOffset commonOffsetFromEdges(const FilterResponse& response, const std::ve
         throw InputError("common centring: the edge readings must be positive");
     const double balance = std::log(upOverCentre / downOverCentre);
     const double fall = std::log(upOverCentre) + std::log(downOverCentre);
-    // for a scale k, the offset from the balance; then the fall the design gives
-    // there, less the one read, which grows more negative as the probes reach
-    // further
+    // for a scale k, the offset from the balance; then the fall the design gives there,
+    // less the one read, which grows more negative as the probes reach further
     CommonOffset out;
     auto fallMismatch = [&](double logK) {
         const double k = std::exp(logK);
@@ -89,8 +88,7 @@ CommonOffset commonOffsetFromEdges(const FilterResponse& response, const std::ve
         out.explained = std::fabs(out.offsetRad) < limitRad;
         return out;
     }
-    // the probes fell more (less) than any scale in range explains: the widest
-    // (narrowest)
+    // the probes fell more (less) than any scale in range explains: the widest (narrowest)
     fallMismatch(fallMismatch(0) > 0 ? limitLogK : -limitLogK);
     return out;
 }

@@ -64,6 +64,10 @@ struct HeaterMap {
         for (int j = 0; j < n; ++j) h[j] = fullScaleRad[j] * (codes[j] / codeMax) * (codes[j] / codeMax);
         return h;
     }
+    // the phase one code moves heater j's own ring by at this code (at least code 1): 2 s c / cmax^2
+    double phasePerCodeRad(int j, double code) const {
+        return 2.0 * fullScaleRad[j] * std::max(code, 1.0) / (codeMax * codeMax);
+    }
     // the drive each heater needs for these own phases (may lie outside [0, topDrive])
     double driveFor(int j, double ownPhaseRad) const { return ownPhaseRad / fullScaleRad[j]; }
     double codeFor(double drive) const { return codeMax * std::sqrt(std::clamp(drive, 0.0, topDrive)); }
@@ -162,8 +166,7 @@ std::vector<double> centreCommonMode(Objective& objective, const HeaterMap& map,
     // heater there, so that rounding each ring to its grid is small beside the probe
     auto steepestRad = [&] {
         double s = 0;
-        for (int j = 0; j < map.n; ++j)
-            s = std::max(s, 2 * map.fullScaleRad[j] * std::max(codes[j], 1.0) / (map.codeMax * map.codeMax));
+        for (int j = 0; j < map.n; ++j) s = std::max(s, map.phasePerCodeRad(j, codes[j]));
         return s;
     };
     // a heater held at an end of its range cannot take its share of a common
@@ -220,15 +223,15 @@ std::vector<double> centreCommonMode(Objective& objective, const HeaterMap& map,
 // sinusoid of 1/drop along its phase, and the ring goes to its peak when the
 // reading there is no lower. Probes half a half-width of phase either side
 // (narrower on later passes).
-void polishPass(Objective& objective, const FilterResponse& response, const std::vector<double>& fullScale,
-                double codeMax, double codeLimit, int pass, std::vector<double>& codes, Reading& here) {
+void polishPass(Objective& objective, const FilterResponse& response, const HeaterMap& map, double codeLimit, int pass,
+                std::vector<double>& codes, Reading& here) {
+    const std::vector<double>& fullScale = map.fullScaleRad;
+    const double codeMax = map.codeMax;
     const int n = objective.ringCount();
     for (int i = 0; i < n; ++i) {
         // probes half a half-width of phase either side (narrower on the second pass)
         const double stepRad = 0.5 * response.alignedHalfWidthRad(i) / (pass + 1);
-        // phase per code at this setting: 2 s c / cmax^2
-        const double perCode = 2.0 * fullScale[i] * std::max(codes[i], 1.0) / (codeMax * codeMax);
-        const double step = std::max(1.0, std::round(stepRad / perCode));
+        const double step = std::max(1.0, std::round(stepRad / map.phasePerCodeRad(i, codes[i])));
         std::vector<double> trial = codes;
         auto phaseAt = [&](double c) { return fullScale[i] * (c / codeMax) * (c / codeMax); };
         std::vector<double> theta = {phaseAt(codes[i])}, drop = {here.drop};
@@ -287,7 +290,7 @@ AlignmentResult retarget(Objective& objective, const RetargetOptions& o) {
         // the centring's rounding to codes moved between them.
         for (int pass = 0; pass < o.polishPasses; ++pass) {
             scaffold.beginStage(pass == 0 ? "retarget-polish" : "retarget-refine");
-            polishPass(objective, response, map.fullScaleRad, codeMax, codeLimit, pass, codes, here);
+            polishPass(objective, response, map, codeLimit, pass, codes, here);
             objective.setCodes(codes);
             scaffold.endStage(objective.codes(), here);
             if (pass == 0 && o.centreRounds > 0) {

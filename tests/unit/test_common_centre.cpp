@@ -32,9 +32,9 @@ TEST(CommonCentre, TheCommonHalfWidthHalvesTheDrop) {
         const double w = r.alignedCommonHalfWidthRad();
         const std::vector<double> at(d.ringCount(), w);
         EXPECT_NEAR(r.dropPower(at) / r.alignedDropPower(), 0.5, 1e-6) << d.name;
-        // the passband is wider than one ring's line with the others on resonance
-        EXPECT_GT(w, 0.0);
-        EXPECT_LT(w, M_PI);
+        // the band's own edge: above half just inside it, below just outside
+        EXPECT_GT(r.dropPower(std::vector<double>(d.ringCount(), 0.9 * w)) / r.alignedDropPower(), 0.5) << d.name;
+        EXPECT_LT(r.dropPower(std::vector<double>(d.ringCount(), 1.1 * w)) / r.alignedDropPower(), 0.5) << d.name;
     }
 }
 
