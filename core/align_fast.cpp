@@ -1,8 +1,9 @@
 // The `fast` alignment method (docs/fast-method.md): one attempt runs the
 // stages in order (through pass, drop cycles, joint step, grid polish, edge
 // escape; each in its own core/fast_*.cpp), a hard attempt on hardware runs
-// again from other home powers, and alignFast() validates the options and
-// runs it all inside the shared RunScaffold.
+// again from other home powers, an exact one that ends short of the design's
+// drop fits the model again, and alignFast() validates the options and runs
+// it all inside the shared RunScaffold.
 #include <cmath>
 #include <string>
 
@@ -26,6 +27,11 @@ void FastRun::run(const std::vector<double>& startCodes) {
            readsAfterPass_ > static_cast<long>(opt_.retry.afterReadsPerRing) * rings_ && !attemptAligned()) {
         stagePrefix_ = retried == 0 ? "retry " : "retry " + std::to_string(retried + 1) + " ";
         attempt(startCodes, opt_.retry.homeDriveFractions[retried++]);
+        stagePrefix_.clear();
+    }
+    if (!power_ && model_ && opt_.model.refitWhenShort && shortOfDesign()) {
+        stagePrefix_ = "refit ";
+        modelStage(false);
         stagePrefix_.clear();
     }
     if (retried > 0 && scaffold_.bestReading().drop > currentReading().drop) {
@@ -139,6 +145,13 @@ bool FastRun::attemptAligned() {
         if (!(halfWidthRad_[ring] > 0) || std::fabs(std::log(halfWidthRad_[ring] / design)) > limit) return false;
     }
     return true;
+}
+
+// Exact readings: the drop short of the design's aligned one by more than a
+// jump the model agrees with may be (Model::exactRms, in log drop).
+bool FastRun::shortOfDesign() {
+    const double drop = currentReading().drop;
+    return !(drop > 0) || std::log(model_->alignedDrop(modelStart()) / drop) > 10 * opt_.model.exactRms;
 }
 
 void FastRun::finish() {

@@ -160,12 +160,13 @@ int FastRun::sweptSlopes() {
     return found;
 }
 
-bool FastRun::modelStage() {
+bool FastRun::modelStage(bool returnToBest) {
     if (static_cast<int>(observations_.size()) < rings_ + 1) return false;  // too few readings to fit
     if (power_ && !opt_.model.onHardware) return false;
     beginStage("model");
     if (power_) slopesSwept_ = sweptSlopes() == rings_;
     const Reading passReading = currentReading();
+    const std::vector<double> startCodes = codes_;
     ModelParameters start = modelStart(), previous = start;
     for (int round = 0; round < opt_.model.rounds; ++round) {
         ModelFit fit = fitModel(start, round);
@@ -204,7 +205,10 @@ bool FastRun::modelStage() {
             if (!explained || power_) start.offsetRad[i] = wrapPhase(-slopeRad_[i] * drive(codes_[i]));
     }
     // the other stages go on from the strongest drop read
-    if (attemptBestReading_.drop > passReading.drop) applyWithReading(attemptBestCodes_, attemptBestReading_);
+    if (!returnToBest)
+        applyWithReading(startCodes, passReading);
+    else if (attemptBestReading_.drop > passReading.drop)
+        applyWithReading(attemptBestCodes_, attemptBestReading_);
     endStage();
     return false;
 }

@@ -62,7 +62,10 @@ public:
     // reading of the attempt and jumps to the resonances it predicts. Returns
     // false, with the settings as they were, when the readings disagree with
     // every fit (the design is not this filter).
-    bool modelStage();
+    // returnToBest: an unexplained fit leaves the rings at the strongest drop
+    // read (else where they were)
+    bool modelStage(bool returnToBest = true);
+    bool shortOfDesign();
 
     // What the stages share, for tests and for each other.
     const std::vector<double>& codes() const { return codes_; }

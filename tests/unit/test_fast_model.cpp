@@ -1,7 +1,7 @@
 // The model stage of `fast` (core/fast_model*.{hpp,cpp}): the fit recovers
 // known offsets from an ideal objective's readings, the stage aligns random
 // designs in a few reads per ring, and a wrong design is caught and left to
-// the other stages.
+// the other stages; a run that ends short of the design's drop fits again.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +14,7 @@
 #include "ideal_objective.hpp"
 #include "filter_synthesis.hpp"
 #include "random_design.hpp"
+#include "study.hpp"
 
 #include "fast_test_support.hpp"
 
@@ -92,6 +93,32 @@ TEST(FastModel, StageAlignsRandomDesignsInAFewReadsPerRing) {
             EXPECT_TRUE(modelled);
         }
     }
+}
+
+TEST(FastModel, ARunThatEndsShortOfTheDesignFitsAgainOnAllItsReadings) {
+    // A model stage without random starts and with one round leaves this
+    // 4-ring design's readings unexplained (seed 3, trial 8 of a random-design
+    // study), and the stages after it end 0.14 rad off; the same fit on every
+    // reading the run took finds the offsets.
+    StudyOptions options;
+    options.method = AlignmentMethod::Fast;
+    options.mode = StudyMode::Ideal;
+    options.randomDesigns = true;
+    options.designRanges.minRings = 4;
+    options.designRanges.maxRings = 6;
+    options.seed = 3;
+    options.fast.model.randomStartsPerRing = 0;
+    options.fast.model.rounds = 1;
+    options.fast.model.refitWhenShort = false;
+    const StudyTrial without = runStudyTrial(options, 8);
+    ASSERT_FALSE(without.success) << "the crippled model stage aligns here now: pick another trial";
+    options.fast.model.refitWhenShort = true;
+    const StudyTrial with = runStudyTrial(options, 8);
+    EXPECT_TRUE(with.success);
+    EXPECT_LT(with.phaseErrorRad, 1e-4);
+    ASSERT_FALSE(with.stages.empty());
+    EXPECT_EQ(with.stages.back().stage, "refit model");
+    EXPECT_LE(with.reads, without.reads + 1) << "explained at once: one jump, one read";
 }
 
 TEST(FastModel, EvenOrderChebyshevAlignsAtZeroPhaseNotAtItsDropMaximum) {
