@@ -1,8 +1,8 @@
 // The `fast` alignment method (docs/fast-method.md): one attempt runs the
 // stages in order (through pass, drop cycles, joint step, grid polish, edge
 // escape; each in its own core/fast_*.cpp), a hard attempt on hardware runs
-// again from other home powers, an exact one that ends short of the design's
-// drop fits the model again, and alignFast() validates the options and runs
+// again from other home powers, an exact one that ends off the design's drop
+// fits the model again, and alignFast() validates the options and runs
 // it all inside the shared RunScaffold.
 #include <cmath>
 #include <string>
@@ -29,7 +29,7 @@ void FastRun::run(const std::vector<double>& startCodes) {
         attempt(startCodes, opt_.retry.homeDriveFractions[retried++]);
         stagePrefix_.clear();
     }
-    if (!power_ && model_ && opt_.model.refitWhenShort && shortOfDesign()) {
+    if (!power_ && model_ && opt_.model.refitWhenOffDesign && offDesignDrop()) {
         stagePrefix_ = "refit ";
         modelStage(false);
         stagePrefix_.clear();
@@ -147,11 +147,11 @@ bool FastRun::attemptAligned() {
     return true;
 }
 
-// Exact readings: the drop short of the design's aligned one by more than a
-// jump the model agrees with may be (Model::exactRms, in log drop).
-bool FastRun::shortOfDesign() {
+// Exact readings: the drop off the design's aligned one by more than a jump
+// the model agrees with may leave (Model::exactRms, in log drop).
+bool FastRun::offDesignDrop() {
     const double drop = currentReading().drop;
-    return !(drop > 0) || std::log(model_->alignedDrop(modelStart()) / drop) > 10 * opt_.model.exactRms;
+    return !(drop > 0) || std::fabs(std::log(model_->alignedDrop(modelStart()) / drop)) > 10 * opt_.model.exactRms;
 }
 
 void FastRun::finish() {

@@ -240,13 +240,13 @@ struct FastOptions {
         // Jumps whose reading disagrees with the prediction: each is added to
         // the readings and fitted again, this many times in all.
         int rounds = 6;
-        // Exact readings: an attempt that ends with the drop below the
-        // design's aligned drop did not align, whatever the stages after an
-        // unexplained model stage reached; the model stage then runs once
-        // more on every reading taken (those near where the stages ended
-        // constrain the fit afresh), and moves the rings only if the readings
-        // are explained.
-        bool refitWhenShort = true;
+        // Exact readings: a run that ends with a drop other than the design's
+        // aligned drop (below it, or above it on a rippled design) did not
+        // align, whatever the stages after an unexplained model stage
+        // reached; the model stage then runs once more on every reading taken
+        // (those near where the stages ended constrain the fit afresh), and
+        // moves the rings only if the readings are explained.
+        bool refitWhenOffDesign = true;
         // Exact readings (ideal mode) are explained when the fit's RMS
         // residual (log drop, through in transmission) is below this.
         double exactRms = 1e-5;

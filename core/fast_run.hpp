@@ -65,7 +65,7 @@ public:
     // returnToBest: an unexplained fit leaves the rings at the strongest drop
     // read (else where they were)
     bool modelStage(bool returnToBest = true);
-    bool shortOfDesign();
+    bool offDesignDrop();
 
     // What the stages share, for tests and for each other.
     const std::vector<double>& codes() const { return codes_; }

@@ -109,10 +109,10 @@ TEST(FastModel, ARunThatEndsShortOfTheDesignFitsAgainOnAllItsReadings) {
     options.seed = 3;
     options.fast.model.randomStartsPerRing = 0;
     options.fast.model.rounds = 1;
-    options.fast.model.refitWhenShort = false;
+    options.fast.model.refitWhenOffDesign = false;
     const StudyTrial without = runStudyTrial(options, 8);
     ASSERT_FALSE(without.success) << "the crippled model stage aligns here now: pick another trial";
-    options.fast.model.refitWhenShort = true;
+    options.fast.model.refitWhenOffDesign = true;
     const StudyTrial with = runStudyTrial(options, 8);
     EXPECT_TRUE(with.success);
     EXPECT_LT(with.phaseErrorRad, 1e-4);
