@@ -1,13 +1,16 @@
 #pragma once
-// What the fast-method tests share: random starting phases, and one stage of
-// FastRun run on its own around an objective.
+// What the fast-method tests share: random starting phases, one stage of
+// FastRun run on its own around an objective, and a random-design study of
+// `fast` whose single trials a test picks.
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <vector>
 
 #include "alignment.hpp"
 #include "fast_run.hpp"
 #include "run_scaffold.hpp"
+#include "study.hpp"
 
 namespace ringalign::test {
 
@@ -16,6 +19,17 @@ inline std::vector<double> randomPhases(std::mt19937_64& rng, int n) {
     std::vector<double> p(n);
     for (double& x : p) x = u(rng);
     return p;
+}
+
+inline StudyOptions fastRandomDesignStudy(StudyMode mode, int minRings, int maxRings, std::uint64_t seed) {
+    StudyOptions options;
+    options.method = AlignmentMethod::Fast;
+    options.mode = mode;
+    options.randomDesigns = true;
+    options.designRanges.minRings = minRings;
+    options.designRanges.maxRings = maxRings;
+    options.seed = seed;
+    return options;
 }
 
 struct StageBench {

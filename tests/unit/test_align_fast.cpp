@@ -20,6 +20,7 @@
 using namespace ringalign;
 using namespace ringalign::fast_detail;
 using ringalign::test::randomPhases;
+using ringalign::test::fastRandomDesignStudy;
 using ringalign::test::StageBench;
 
 namespace {
@@ -237,13 +238,7 @@ TEST(FastHardware, AnAttemptThatAlignedIsNotRetried) {
     // aligned. With the design known its line widths say so and it stands;
     // without the check the run pays for both retries. (Found by listing the
     // study's trials: any aligned first attempt over the budget will do.)
-    StudyOptions options;
-    options.method = AlignmentMethod::Fast;
-    options.mode = StudyMode::Hardware;
-    options.randomDesigns = true;
-    options.designRanges.minRings = 6;
-    options.designRanges.maxRings = 8;
-    options.seed = 31;
+    StudyOptions options = fastRandomDesignStudy(StudyMode::Hardware, 6, 8, 31);
     const StudyTrial checked = runStudyTrial(options, 10);
     options.fast.retry.widthRatio = 0;
     const StudyTrial unchecked = runStudyTrial(options, 10);

@@ -14,13 +14,13 @@
 #include "ideal_objective.hpp"
 #include "filter_synthesis.hpp"
 #include "random_design.hpp"
-#include "study.hpp"
 
 #include "fast_test_support.hpp"
 
 using namespace ringalign;
 using namespace ringalign::fast_detail;
 using ringalign::test::randomPhases;
+using ringalign::test::fastRandomDesignStudy;
 using ringalign::test::StageBench;
 
 namespace {
@@ -100,13 +100,7 @@ TEST(FastModel, ARunThatEndsShortOfTheDesignFitsAgainOnAllItsReadings) {
     // 4-ring design's readings unexplained (seed 3, trial 8 of a random-design
     // study), and the stages after it end 0.14 rad off; the same fit on every
     // reading the run took finds the offsets.
-    StudyOptions options;
-    options.method = AlignmentMethod::Fast;
-    options.mode = StudyMode::Ideal;
-    options.randomDesigns = true;
-    options.designRanges.minRings = 4;
-    options.designRanges.maxRings = 6;
-    options.seed = 3;
+    StudyOptions options = fastRandomDesignStudy(StudyMode::Ideal, 4, 6, 3);
     options.fast.model.randomStartsPerRing = 0;
     options.fast.model.rounds = 1;
     options.fast.model.refitWhenOffDesign = false;
