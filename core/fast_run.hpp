@@ -60,10 +60,9 @@ public:
     double centrePassband();
     // With a design given (FastOptions::Model): fits the model to every
     // reading of the attempt and jumps to the resonances it predicts. Returns
-    // false, with the settings as they were, when the readings disagree with
-    // every fit (the design is not this filter).
-    // returnToBest: an unexplained fit leaves the rings at the strongest drop
-    // read (else where they were)
+    // false when the readings disagree with every fit (the design is not this
+    // filter), the rings then at the strongest drop read (returnToBest) or
+    // where the stage found them.
     bool modelStage(bool returnToBest = true);
     bool offDesignDrop();
 

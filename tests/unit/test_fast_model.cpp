@@ -1,12 +1,13 @@
 // The model stage of `fast` (core/fast_model*.{hpp,cpp}): the fit recovers
 // known offsets from an ideal objective's readings, the stage aligns random
 // designs in a few reads per ring, and a wrong design is caught and left to
-// the other stages; a run that ends short of the design's drop fits again.
+// the other stages; a run that ends off the design's drop fits again.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "chip.hpp"
 #include "error.hpp"
@@ -95,24 +96,31 @@ TEST(FastModel, StageAlignsRandomDesignsInAFewReadsPerRing) {
     }
 }
 
-TEST(FastModel, ARunThatEndsShortOfTheDesignFitsAgainOnAllItsReadings) {
-    // A model stage without random starts and with one round leaves this
-    // 4-ring design's readings unexplained (seed 3, trial 8 of a random-design
-    // study), and the stages after it end 0.14 rad off; the same fit on every
-    // reading the run took finds the offsets.
+TEST(FastModel, ARunThatEndsOffTheDesignsDropFitsAgainOnAllItsReadings) {
+    // A model stage without random starts and with one round leaves these
+    // designs' readings unexplained (seed 3 of a 4-6-ring random-design
+    // study), and the stages after it end off resonance: trial 8 (flat) with
+    // the drop below the design's aligned drop, trial 18 (rippled) above it.
+    // The same fit on every reading the run took finds the offsets.
     StudyOptions options = fastRandomDesignStudy(StudyMode::Ideal, 4, 6, 3);
     options.fast.model.randomStartsPerRing = 0;
     options.fast.model.rounds = 1;
-    options.fast.model.refitWhenOffDesign = false;
-    const StudyTrial without = runStudyTrial(options, 8);
-    ASSERT_FALSE(without.success) << "the crippled model stage aligns here now: pick another trial";
-    options.fast.model.refitWhenOffDesign = true;
-    const StudyTrial with = runStudyTrial(options, 8);
-    EXPECT_TRUE(with.success);
-    EXPECT_LT(with.phaseErrorRad, 1e-4);
-    ASSERT_FALSE(with.stages.empty());
-    EXPECT_EQ(with.stages.back().stage, "refit model");
-    EXPECT_LE(with.reads, without.reads + 1) << "explained at once: one jump, one read";
+    for (const auto& [trial, endsAbove] : {std::pair{8, false}, std::pair{18, true}}) {
+        options.fast.model.refitWhenOffDesign = false;
+        const StudyTrial without = runStudyTrial(options, trial);
+        ASSERT_FALSE(without.success) << "trial " << trial << ": the crippled stage aligns it now, pick another";
+        const FilterDesign design = randomDesign(trialDesignSeed(options.seed, trial), options.designRanges).design;
+        const double endedOverAligned = without.stages.back().readingAtEnd.drop / FilterResponse(design).alignedDropPower();
+        EXPECT_EQ(endedOverAligned > 1, endsAbove) << "trial " << trial << ": " << endedOverAligned;
+
+        options.fast.model.refitWhenOffDesign = true;
+        const StudyTrial with = runStudyTrial(options, trial);
+        EXPECT_TRUE(with.success) << "trial " << trial;
+        EXPECT_LT(with.phaseErrorRad, 1e-4) << "trial " << trial;
+        ASSERT_FALSE(with.stages.empty());
+        EXPECT_EQ(with.stages.back().stage, "refit model") << "trial " << trial;
+        EXPECT_LE(with.reads, without.reads + 1) << "trial " << trial << ": explained at once, one jump, one read";
+    }
 }
 
 TEST(FastModel, EvenOrderChebyshevAlignsAtZeroPhaseNotAtItsDropMaximum) {
