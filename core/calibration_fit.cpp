@@ -44,6 +44,11 @@ struct Layout {
     int crosstalkIndex(int i, int j) const { return crosstalk() + i * (n - 1) + (j < i ? j : j - 1); }
 };
 
+// A fit whose chi-square per degree of freedom is within this is explained
+// by the noise: at the truth it is 0.8-2 on the chips traced (the codes'
+// quantisation and the fit's own residual noise), far-off fits 10-10,000.
+constexpr double kExplainedChiSquarePerDof = 3.0;
+
 class Model {
 public:
     // The same model on the readings of ring `ring`'s sweeps only.
@@ -81,6 +86,11 @@ public:
     }
     const Layout& layout() const { return lay_; }
     int residualCount() const { return 2 * static_cast<int>(in_.observations.size()); }
+    // A cost the readings' own noise accounts for: chi-square per degree of
+    // freedom within a few of one (the codes' quantisation adds about one).
+    bool explains(double cost) const {
+        return cost <= kExplainedChiSquarePerDof * std::max(1, residualCount() - lay_.size());
+    }
 
 
     // Weighted residuals; false when the parameters leave the physical range.
@@ -124,21 +134,30 @@ public:
     }
 
     // Holds a step within what the heaters are specified for: slopes in the
-    // range fast searches, crosstalk as heat does it (a heater warms its
-    // neighbours, never by more than its own ring).
+    // range fast searches, crosstalk as heat does it. A heater warms its
+    // neighbours, never cools them, never by more than its own ring, and its
+    // heat spreads from it along the row: no ring warms more than the one
+    // between it and the heater. Without these a wrong slope is explained by
+    // a far ring's crosstalk of 0.3-0.9 or a negative one (docs/calibration.md).
     void project(Eigen::VectorXd& p) const {
         const int n = lay_.n;
         for (int j = 0; j < n; ++j)
             p[lay_.slope() + j] = std::clamp(p[lay_.slope() + j], std::log(in_.minSlopeRad), std::log(in_.maxSlopeRad));
-        for (int i = 0; i < n; ++i)
-            for (int j = 0; j < n; ++j)
-                if (i != j) p[lay_.crosstalkIndex(i, j)] = std::clamp(p[lay_.crosstalkIndex(i, j)], -0.05, 1.0);
+        for (int j = 0; j < n; ++j) {
+            if (j > 0) clampCrosstalk(p, j - 1, j, 1.0);
+            if (j + 1 < n) clampCrosstalk(p, j + 1, j, 1.0);
+            for (int i = j + 2; i < n; ++i) clampCrosstalk(p, i, j, p[lay_.crosstalkIndex(i - 1, j)]);
+            for (int i = j - 2; i >= 0; --i) clampCrosstalk(p, i, j, p[lay_.crosstalkIndex(i + 1, j)]);
+        }
     }
 
-    bool jacobian(const Eigen::VectorXd& p, const Eigen::VectorXd& r0, Eigen::MatrixXd& J) const {
-        J.resize(r0.size(), p.size());
+    // Columns of the parameters `free` leaves out are zero (not computed).
+    bool jacobian(const Eigen::VectorXd& p, const Eigen::VectorXd& r0, Eigen::MatrixXd& J,
+                  const std::vector<bool>& free) const {
+        J.setZero(r0.size(), p.size());
         Eigen::VectorXd q = p, r;
         for (int k = 0; k < p.size(); ++k) {
+            if (!free[k]) continue;
             const double h = 1e-6 * std::max(1.0, std::fabs(p[k]));
             q[k] = p[k] + h;
             if (!residuals(q, r)) {
@@ -154,6 +173,11 @@ public:
     }
 
 private:
+    void clampCrosstalk(Eigen::VectorXd& p, int ring, int heater, double most) const {
+        double& x = p[lay_.crosstalkIndex(ring, heater)];
+        x = std::clamp(x, 0.0, std::max(0.0, most));
+    }
+
     const FitInput& in_;
     Layout lay_;
     double sigmaDrop_ = 1, sigmaThru_ = 1;
@@ -175,9 +199,7 @@ LmResult levenbergMarquardt(const Model& model, Eigen::VectorXd p, const std::ve
     double cost = r.squaredNorm(), lambda = 1e-3;
     Eigen::MatrixXd J;
     for (int it = 0; it < iterations; ++it) {
-        if (!model.jacobian(p, r, J)) break;
-        for (int k = 0; k < p.size(); ++k)
-            if (!free[k]) J.col(k).setZero();
+        if (!model.jacobian(p, r, J, free)) break;
         Eigen::MatrixXd A = J.transpose() * J;
         const Eigen::VectorXd g = J.transpose() * r;
         bool improved = false;
@@ -204,11 +226,7 @@ LmResult levenbergMarquardt(const Model& model, Eigen::VectorXd p, const std::ve
     }
     out.p = p;
     out.cost = cost;
-    if (model.jacobian(p, r, J)) {
-        for (int k = 0; k < p.size(); ++k)
-            if (!free[k]) J.col(k).setZero();
-        out.jtj = J.transpose() * J;
-    }
+    if (model.jacobian(p, r, J, free)) out.jtj = J.transpose() * J;
     return out;
 }
 
@@ -306,6 +324,65 @@ LmResult fitGrowing(const Model& model, Eigen::VectorXd p) {
     return fitFrom(model, p);
 }
 
+// Heater j's full-scale phase is a direction the joint fit cannot search:
+// the readings far along its sweep wrap in phase as the slope changes, so the
+// cost has a valley every per cent or so, and a slope a few per cent off
+// is held there by its crosstalk column and the couplers' widths. Tried per
+// heater: slopes over +-15 % of the current one in steps of 0.5 % (a far
+// reading's phase, up to ~8 rad, moves by less than a line's half-width per
+// step), each with the heater's crosstalk column fitted to its own sweeps
+// from where it was and from none; the start with the lowest cost on those
+// sweeps stands.
+constexpr int kSlopeSearchSteps = 30;
+constexpr double kSlopeSearchStepLog = 0.005;
+
+Eigen::VectorXd searchSlopesPerHeater(const Model& model, Eigen::VectorXd p) {
+    const Layout& lay = model.layout();
+    const int n = lay.n;
+    Eigen::VectorXd r;
+    for (int j = 0; j < n; ++j) {
+        const Model own = model.restrictedTo(j);
+        std::vector<bool> block(lay.size(), false);
+        block[lay.slope() + j] = true;
+        for (int i = 0; i < n; ++i)
+            if (i != j) block[lay.crosstalkIndex(i, j)] = true;
+        const double centre = p[lay.slope() + j];
+        Eigen::VectorXd best = p;
+        double bestCost = own.residuals(p, r) ? r.squaredNorm() : std::numeric_limits<double>::infinity();
+        for (bool columnCleared : {false, true})
+            for (int k = -kSlopeSearchSteps; k <= kSlopeSearchSteps; ++k) {
+                Eigen::VectorXd q = p;
+                q[lay.slope() + j] = centre + kSlopeSearchStepLog * k;
+                for (int i = 0; i < n && columnCleared; ++i)
+                    if (i != j) q[lay.crosstalkIndex(i, j)] = 0.0;
+                own.project(q);
+                const LmResult f = levenbergMarquardt(own, q, block, 30);
+                if (f.cost < bestCost) bestCost = f.cost, best = f.p;
+            }
+        p = best;
+    }
+    return p;
+}
+
+// From a start whose slopes are fast's: everything but the slopes, then
+// rounds of the per-heater slope search and a joint fit of everything, for as
+// long as a round lowers the cost.
+LmResult fitWithSlopeSearch(const Model& model, const Eigen::VectorXd& start) {
+    const Layout& lay = model.layout();
+    std::vector<bool> held(lay.size(), true), all(lay.size(), true);
+    for (int j = 0; j < lay.n; ++j) held[lay.slope() + j] = false;
+    LmResult fit = levenbergMarquardt(model, start, held, 60);
+    if (!std::isfinite(fit.cost)) return fit;
+    for (int round = 0; round < 4 && !model.explains(fit.cost); ++round) {
+        const LmResult next = levenbergMarquardt(model, searchSlopesPerHeater(model, fit.p), all, 400);
+        if (!(next.cost < fit.cost)) break;
+        const bool settled = next.cost > 0.999 * fit.cost;
+        fit = next;
+        if (settled) break;
+    }
+    return fit;
+}
+
 }  // namespace
 
 FitOutput fitCalibration(const FitInput& in) {
@@ -332,12 +409,25 @@ FitOutput fitCalibration(const FitInput& in) {
     gridStart(model, grid, in);
     starts.push_back(grid);
     LmResult fit;
-    if (!in.slopeGuessRad.empty()) fit = fitSlopesHeld(model, starts.front());
+    if (!in.slopeGuessRad.empty()) {
+        fit = fitWithSlopeSearch(model, starts.front());
+        if (!model.explains(fit.cost)) {
+            const LmResult held = fitSlopesHeld(model, starts.front());
+            if (held.cost < fit.cost) fit = held;
+        }
+    }
+    // the other starts only while the readings are not yet explained
     for (const Eigen::VectorXd& start : starts) {
+        if (model.explains(fit.cost)) break;
         LmResult f = fitFrom(model, start);
         if (f.cost < fit.cost) fit = f;
         f = fitGrowing(model, start);
         if (f.cost < fit.cost) fit = f;
+    }
+    // no slopes known beforehand: the search runs from the best fit's
+    if (in.slopeGuessRad.empty() && std::isfinite(fit.cost) && !model.explains(fit.cost)) {
+        const LmResult searched = fitWithSlopeSearch(model, fit.p);
+        if (searched.cost < fit.cost) fit = searched;
     }
 
     FitOutput out;

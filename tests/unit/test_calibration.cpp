@@ -110,6 +110,43 @@ TEST(Calibration, ChipsWithStrongCrosstalk) {
     }
 }
 
+// paper5 with its crosstalk as drawn (2-5 % on the neighbours, under 1 %
+// further), started from slopes 6 % off in alternate directions (fast's are
+// within a few per cent at the median, 5-15 % on some rings): the joint fit
+// alone holds a wrong slope with a crosstalk column and couplers that make up
+// for it (here six crosstalk entries end more than 0.01 off); the per-heater
+// slope search finds the chip (docs/calibration.md).
+TEST(Calibration, FromSlopesAFewPerCentOffTheFitFindsTheChip) {
+    const FilterDesign design = loadDesign("paper5");
+    const std::uint64_t seed = 201;
+    const ChipSpec chip = crosstalkChip(seed, design, -1);
+    ChipStation station(chip, design.lambda0Nm, seed * 7 + 1);
+    station.setCodes(trulyAlignedCodes(chip, design.lambda0Nm));
+    CalibrationOptions options;
+    options.design = design;
+    options.fullScaleV = station.voltageForCode(station.codeMax());
+    const int n = design.ringCount();
+    for (int j = 0; j < n; ++j) {
+        const double truth = 2 * M_PI * std::pow(options.fullScaleV / chip.v2piV[j], 2);
+        options.fullScalePhaseGuessRad.push_back(truth * (j % 2 ? 0.94 : 1.06));
+    }
+    const Calibration c = measureCalibration(station, options);
+    ASSERT_TRUE(c.hasCrosstalk());
+    EXPECT_LE(c.reads, 80 * n);
+    int beyondThreeSigma = 0;
+    for (int i = 0; i < n; ++i) {
+        EXPECT_NEAR(c.v2piV[i] / chip.v2piV[i], 1.0, 0.03) << "ring " << i;
+        if (std::fabs(c.v2piV[i] - chip.v2piV[i]) > 3 * c.v2piUncertaintyV[i]) ++beyondThreeSigma;
+        for (int j = 0; j < n; ++j) {
+            if (i == j) continue;
+            EXPECT_NEAR(c.crosstalk(i, j), chip.crosstalk(i, j), 0.01) << "entry " << i << "," << j;
+            if (std::fabs(c.crosstalk(i, j) - chip.crosstalk(i, j)) > 3 * c.crosstalkUncertainty(i, j))
+                ++beyondThreeSigma;
+        }
+    }
+    EXPECT_LE(beyondThreeSigma, 2) << "of " << n * n << " estimates";  // ~1 in 370 by chance
+}
+
 // A five-ring random design at 0.3 crosstalk (seed 103 of bench_calibration):
 // the fit once tried a loss at which a round trip passes nothing, and the
 // filter model it built threw mid-fit. Such a step is outside the physical
