@@ -88,8 +88,15 @@ public:
     int residualCount() const { return 2 * static_cast<int>(in_.observations.size()); }
     // A cost the readings' own noise accounts for: chi-square per degree of
     // freedom within a few of one (the codes' quantisation adds about one).
+    // On one heater's sweeps (restrictedTo), its slope and crosstalk column are the parameters.
     bool explains(double cost) const {
-        return cost <= kExplainedChiSquarePerDof * std::max(1, residualCount() - lay_.size());
+        int residuals = residualCount();
+        if (only_ >= 0) {
+            residuals = 0;
+            for (const Observation& o : in_.observations) residuals += o.sweptRing == only_ ? 2 : 0;
+        }
+        const int parameters = only_ >= 0 ? lay_.n : lay_.size();
+        return cost <= kExplainedChiSquarePerDof * std::max(1, residuals - parameters);
     }
 
 
@@ -332,7 +339,7 @@ LmResult fitGrowing(const Model& model, Eigen::VectorXd p) {
 // reading's phase, up to ~8 rad, moves by less than a line's half-width per
 // step), each with the heater's crosstalk column fitted to its own sweeps
 // from where it was and from none; the start with the lowest cost on those
-// sweeps stands.
+// sweeps stands. A heater whose sweeps the fit already explains keeps its slope.
 constexpr int kSlopeSearchSteps = 30;
 constexpr double kSlopeSearchStepLog = 0.005;
 
@@ -349,6 +356,7 @@ Eigen::VectorXd searchSlopesPerHeater(const Model& model, Eigen::VectorXd p) {
         const double centre = p[lay.slope() + j];
         Eigen::VectorXd best = p;
         double bestCost = own.residuals(p, r) ? r.squaredNorm() : std::numeric_limits<double>::infinity();
+        if (own.explains(bestCost)) continue;  // its sweeps already read as the noise allows
         for (bool columnCleared : {false, true})
             for (int k = -kSlopeSearchSteps; k <= kSlopeSearchSteps; ++k) {
                 Eigen::VectorXd q = p;
