@@ -86,9 +86,8 @@ public:
     }
     const Layout& layout() const { return lay_; }
     int residualCount() const { return 2 * static_cast<int>(in_.observations.size()); }
-    // A cost the readings' own noise accounts for: chi-square per degree of
-    // freedom within a few of one (the codes' quantisation adds about one).
-    // On one heater's sweeps (restrictedTo), its slope and crosstalk column are the parameters.
+    // A cost the readings' own noise accounts for (kExplainedChiSquarePerDof);
+    // on one heater's sweeps (restrictedTo) its slope and crosstalk column are the parameters.
     bool explains(double cost) const {
         int residuals = residualCount();
         if (only_ >= 0) {
@@ -372,9 +371,10 @@ Eigen::VectorXd searchSlopesPerHeater(const Model& model, Eigen::VectorXd p) {
     return p;
 }
 
-// From a start whose slopes are fast's: everything but the slopes, then
-// rounds of the per-heater slope search and a joint fit of everything, for as
-// long as a round lowers the cost.
+// From a start whose slopes are near (fast's, or the best other start's):
+// everything but the slopes, then rounds of the per-heater slope search and a
+// joint fit of everything, for as long as a round lowers the cost and the
+// readings are not yet explained.
 LmResult fitWithSlopeSearch(const Model& model, const Eigen::VectorXd& start) {
     const Layout& lay = model.layout();
     std::vector<bool> held(lay.size(), true), all(lay.size(), true);
