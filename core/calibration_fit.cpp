@@ -46,7 +46,7 @@ struct Layout {
 
 // A fit whose chi-square per degree of freedom is within this is explained
 // by the noise: at the truth it is 0.8-2 on the chips traced (the codes'
-// quantisation and the fit's own residual noise), far-off fits 10-10,000.
+// quantisation and the fit's own residual noise), far-off fits tens to thousands.
 constexpr double kExplainedChiSquarePerDof = 3.0;
 
 class Model {
@@ -307,16 +307,16 @@ LmResult fitFrom(const Model& model, Eigen::VectorXd p) {
 }
 
 // From a start whose slopes are already known well (fast's, measured with
-// the neighbours held): everything but the slopes first, so the couplers and
-// crosstalk settle around them instead of trading against them, then all.
-LmResult fitSlopesHeld(const Model& model, Eigen::VectorXd p) {
+// the neighbours held, or the best other start's): everything but the slopes,
+// so the couplers and crosstalk settle around them instead of trading against
+// them. A fit that leaves the physical range keeps the start (cost infinite).
+LmResult fitAllButSlopes(const Model& model, const Eigen::VectorXd& start) {
     const Layout& lay = model.layout();
     std::vector<bool> held(lay.size(), true);
     for (int j = 0; j < lay.n; ++j) held[lay.slope() + j] = false;
-    LmResult fit = levenbergMarquardt(model, p, held, 60);
-    if (!std::isfinite(fit.cost)) fit.p = p;
-    std::vector<bool> all(lay.size(), true);
-    return levenbergMarquardt(model, fit.p, all, 200);
+    LmResult fit = levenbergMarquardt(model, start, held, 60);
+    if (!std::isfinite(fit.cost)) fit.p = start;
+    return fit;
 }
 
 // From one start, the readings near the start first and then ever further
@@ -371,16 +371,12 @@ Eigen::VectorXd searchSlopesPerHeater(const Model& model, Eigen::VectorXd p) {
     return p;
 }
 
-// From a start whose slopes are near (fast's, or the best other start's):
-// everything but the slopes, then rounds of the per-heater slope search and a
-// joint fit of everything, for as long as a round lowers the cost and the
-// readings are not yet explained.
-LmResult fitWithSlopeSearch(const Model& model, const Eigen::VectorXd& start) {
-    const Layout& lay = model.layout();
-    std::vector<bool> held(lay.size(), true), all(lay.size(), true);
-    for (int j = 0; j < lay.n; ++j) held[lay.slope() + j] = false;
-    LmResult fit = levenbergMarquardt(model, start, held, 60);
+// From the fit of everything but the slopes: rounds of the per-heater slope
+// search and a joint fit of everything, for as long as a round lowers the
+// cost and the readings are not yet explained.
+LmResult searchSlopesFrom(const Model& model, LmResult fit) {
     if (!std::isfinite(fit.cost)) return fit;
+    const std::vector<bool> all(model.layout().size(), true);
     for (int round = 0; round < 4 && !model.explains(fit.cost); ++round) {
         const LmResult next = levenbergMarquardt(model, searchSlopesPerHeater(model, fit.p), all, 400);
         if (!(next.cost < fit.cost)) break;
@@ -417,11 +413,13 @@ FitOutput fitCalibration(const FitInput& in) {
     gridStart(model, grid, in);
     starts.push_back(grid);
     LmResult fit;
+    const std::vector<bool> all(lay.size(), true);
     if (!in.slopeGuessRad.empty()) {
-        fit = fitWithSlopeSearch(model, starts.front());
-        if (!model.explains(fit.cost)) {
-            const LmResult held = fitSlopesHeld(model, starts.front());
-            if (held.cost < fit.cost) fit = held;
+        const LmResult held = fitAllButSlopes(model, starts.front());
+        fit = searchSlopesFrom(model, held);
+        if (!model.explains(fit.cost)) {  // the joint fit from there, without the search
+            const LmResult joint = levenbergMarquardt(model, held.p, all, 200);
+            if (joint.cost < fit.cost) fit = joint;
         }
     }
     // the other starts only while the readings are not yet explained
@@ -434,7 +432,7 @@ FitOutput fitCalibration(const FitInput& in) {
     }
     // no slopes known beforehand: the search runs from the best fit's
     if (in.slopeGuessRad.empty() && std::isfinite(fit.cost) && !model.explains(fit.cost)) {
-        const LmResult searched = fitWithSlopeSearch(model, fit.p);
+        const LmResult searched = searchSlopesFrom(model, fitAllButSlopes(model, fit.p));
         if (searched.cost < fit.cost) fit = searched;
     }
 
