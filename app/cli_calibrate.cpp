@@ -1,6 +1,7 @@
 // `ringalign calibrate`: aligns the filter at the target (fast), then
 // measures each heater's efficiency (v2pi) and the thermal crosstalk matrix
-// from the readings (core/calibration.hpp). Exit 0 measured, 1 not measured
+// from the readings (core/calibration.hpp), as one run (runAlignment) whose
+// session keeps the measured calibration for `align --start-session`. Exit 0 measured, 1 not measured
 // (the filter did not align or the fit did not converge), 2 bad arguments or
 // input file, 3 a device or file error.
 #include <cmath>
@@ -10,9 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "alignment.hpp"
+#include "alignment_run.hpp"
 #include "calibration.hpp"
-#include "chip.hpp"
 #include "cli_app.hpp"
 #include "error.hpp"
 
@@ -22,6 +22,8 @@ namespace {
 
 struct CalibrateOptions : StationOptions {
     double targetNm = 0;
+    std::string sessionPath;
+    SessionLabels labels;
     bool json = false;
 };
 
@@ -54,32 +56,31 @@ int run(const CalibrateOptions& o) {
     if (design->ringCount() != station->ringCount())
         throw InputError("the design has " + std::to_string(design->ringCount()) + " rings, the station " +
                          std::to_string(station->ringCount()));
-    AlignmentOptions alignment;
-    alignment.method = AlignmentMethod::Fast;
-    alignment.fast.model.design = design;
-    const AlignmentResult aligned = align(*station, alignment);
-    const long alignmentReads = station->readCount();
-    CalibrationOptions options;
-    options.design = *design;
-    options.fullScaleV = station->voltageForCode(station->codeMax());
-    options.fullScalePhaseGuessRad = aligned.fullScalePhaseRad;  // fast's estimate: one more start for the fit
-    const Calibration c = measureCalibration(*station, options);
-    station->setCodes(aligned.codes);  // left aligned, as found
-    station->applySettings();
-    const bool ok = measured(c) && !aligned.aborted;
+    AlignmentRunOptions options;
+    options.targetNm = o.targetNm;
+    options.alignment.method = AlignmentMethod::Fast;
+    options.alignment.fast.model.design = design;
+    options.spectrumBefore = options.spectrumAfter = false;  // the calibration's own reads say what it measured
+    options.sessionPath = o.sessionPath;
+    options.labels = o.labels;
+    options.profile = o.profileRecord();
+    options.measureCalibration = CalibrationOptions{};
+    options.measureCalibration->design = *design;
+    const AlignmentRun run = runAlignment(*station, options);
+    const Calibration& c = run.calibration;
+    const bool ok = measured(c) && !run.result.aborted;
     if (o.json) {
         nlohmann::json j = {{"calibration", c.toJson()},
                             {"reads", c.reads},
-                            {"alignment_reads", alignmentReads},
-                            {"station", station->description()},
+                            {"alignment_reads", run.result.reads},
+                            {"station", run.station},
                             {"target_nm", o.targetNm},
-                            {"codes", aligned.codes},
+                            {"codes", run.result.codes},
                             {"measured", ok}};
-        if (const SimulatedChip* chip = station->simulatedChip())
-            j["chip"] = nlohmann::json::parse(chipToJson(chip->spec()));
+        if (!run.chip.is_null()) j["chip"] = run.chip;
         std::cout << j.dump() << std::endl;
     } else {
-        printText(station->description(), c, alignmentReads, !aligned.aborted);
+        printText(run.station, c, run.result.reads, !run.result.aborted);
     }
     return ok ? kExitOk : kExitNotAligned;
 }
@@ -97,6 +98,11 @@ Command addCalibrateCommand(CLI::App& root) {
         ->required()
         ->type_name("NM")
         ->check(positiveNumber());
+    c->add_option("--session", o->sessionPath,
+                  "Session file to write, every read journaled to FILE.journal meanwhile: its result holds the "
+                  "aligned codes and the measured calibration, which align --start-session re-targets from")
+        ->type_name("FILE");
+    addSessionLabelOptions(*c, o->labels);
     c->add_flag("--json", o->json, "Print calibration, reads, alignment_reads and, on a simulator, chip (the truth)");
     o->addTo(*c, "Simulated station", "Hardware station");
     o->simFlag->description("Calibrate a simulated chip");

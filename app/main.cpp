@@ -28,7 +28,7 @@ const char* const kForms =
     "                  [--method fast|paper] [--design D] [--session FILE] [--voltage-limit V] [--watchdog-ms MS]\n"
     "                  [--json]\n"
     "  ringalign calibrate --target NM (--sim [chip options] | --board PORT --laser PORT --laser-model M\n"
-    "                  --design D) [--json]\n"
+    "                  --design D) [--session FILE] [--json]\n"
     "  ringalign study --trials N --seed S --method fast|paper --mode ideal|hardware\n"
     "                  [--design D | --designs random [--rings 2-12]] [--target NM]\n"
     "                  [--threads T] [--json]\n"

@@ -90,7 +90,9 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
         throw InputError("spectrum window: need a positive half width and at least 3 points");
 
     AlignmentRun run;
-    run.method = o.retarget ? std::string("retarget") : methodName(o.alignment.method);
+    if (o.retarget && o.measureCalibration) throw InputError("a re-targeted run is not calibrated: one or the other");
+    run.method = o.retarget ? std::string("retarget") : o.measureCalibration ? std::string("calibrate")
+                                                                             : methodName(o.alignment.method);
     run.targetNm = o.targetNm;
     run.station = station.description();
     const SimulatedChip* sim = station.simulatedChip();
@@ -144,6 +146,19 @@ AlignmentRun runAlignment(Station& station, const AlignmentRunOptions& o) {
                                                               station.voltageForCode(station.codeMax()));
             run.calibration.v2piBasis = run.result.fullScalePhaseBasis;
             run.calibration.reads = run.result.reads;
+        }
+        if (o.measureCalibration && !run.result.aborted) {
+            CalibrationOptions c = *o.measureCalibration;
+            c.fullScaleV = station.voltageForCode(station.codeMax());
+            c.fullScalePhaseGuessRad = run.result.fullScalePhaseRad;  // fast's slopes: one more start for the fit
+            try {
+                run.calibration = ringalign::measureCalibration(station, c);
+                station.setCodes(run.result.codes);  // left aligned, as found
+                station.applySettings();
+            } catch (const AlignmentAborted&) {
+                run.result.aborted = true;  // the heaters go safe below, as for an aborted alignment
+                run.calibration = {};
+            }
         }
         if (run.result.aborted) {
             // the user asked to stop: heaters safe at once, no after-sweep to wait for

@@ -64,6 +64,11 @@ struct AlignmentRunOptions {
     // Re-target from an aligned session instead of aligning (its toTargetNm
     // and fullScaleV are set from the run): method "retarget".
     std::optional<RetargetOptions> retarget;
+    // Measure the heater calibration once aligned (`ringalign calibrate`):
+    // method "calibrate", the run's calibration the measured one, its reads
+    // journaled with the alignment's. fullScaleV and the slopes the fit starts
+    // from are set from the run; the design is the caller's.
+    std::optional<CalibrationOptions> measureCalibration;
 };
 
 struct AlignmentRun {
@@ -80,7 +85,8 @@ struct AlignmentRun {
     double dropShortfallDb = std::numeric_limits<double>::quiet_NaN();
     nlohmann::json chip;  // null on hardware
     // The heater efficiencies the method estimated on the way in (crosstalk
-    // unknown); empty when it estimated none.
+    // unknown), the measured calibration with measureCalibration, or the one
+    // a re-targeting started from; empty when there is none.
     Calibration calibration;
     // Not aligned under a heater voltage limit: the rings the limit keeps from
     // resonance, from the method's heater estimates (heater_limits.hpp).

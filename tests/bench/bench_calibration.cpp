@@ -10,8 +10,9 @@
 // by fast, moved by a third of the FSR with fast's calibration: success
 // (drop within 0.2 dB of the aligned filter's), reads (median and worst) and
 // the passband centre's distance from the new target (median, of the runs
-// that aligned), without and with the common-mode centring. `retarget` runs
-// only that part.
+// that aligned), without and with the common-mode centring; and at strong
+// crosstalk, with fast's calibration against the measured one. `retarget`
+// runs only these parts.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -31,6 +32,70 @@
 
 using namespace ringalign;
 using namespace ringalign::test;
+
+namespace {
+
+// Chips with strong nearest-neighbour crosstalk, aligned by fast, then moved
+// by a third of the FSR (with the centring) from fast's calibration (no
+// crosstalk) and from the one measured (measureCalibration, as `calibrate
+// --session` keeps it for `align --start-session`): aligned and median reads.
+void retargetAtStrongCrosstalk(int seeds, std::uint64_t firstSeed) {
+    std::printf("\nre-targeting by FSR/3 at strong crosstalk: with fast's calibration | with the measured one "
+                "(aligned, median and worst reads)\n%-14s %4s %5s | %8s %7s %7s | %8s %7s %7s\n",
+                "design", "N", "xt", "aligned", "median", "max", "aligned", "median", "max");
+    struct Case { FilterDesign design; double nn; };
+    std::vector<Case> cases;
+    for (double nn : {0.1, 0.2, 0.3}) cases.push_back({loadDesign("paper5"), nn});
+    cases.push_back({loadDesign("tworing"), 0.5});
+    for (std::uint64_t s : {8ull, 9ull}) cases.push_back({randomDesign(s, 2, 6).design, 0.2});
+    for (const Case& c : cases) {
+        const FilterDesign& design = c.design;
+        int tried = 0, ok[2] = {0, 0};
+        std::vector<long> stepReads[2];
+        for (int s = 0; s < seeds; ++s) {
+            const std::uint64_t seed = firstSeed + s;
+            const double from = design.lambda0Nm, to = from + design.fsrEstimateNm() / 3;
+            ChipStation station(crosstalkChip(seed, design, c.nn), from, seed * 3 + 1);
+            FastOptions fast;
+            fast.model.design = design;
+            const AlignmentResult aligned = alignFast(station, fast);
+            if (!station.alignedWithin(0.2) || aligned.fullScalePhaseRad.empty()) continue;  // nothing to move
+            ++tried;
+            RetargetOptions r;
+            r.startCodes = aligned.codes;
+            r.fullScaleV = station.voltageForCode(station.codeMax());
+            r.fromTargetNm = from;
+            r.toTargetNm = to;
+            r.design = design;
+            CalibrationOptions measure;
+            measure.design = design;
+            measure.fullScaleV = r.fullScaleV;
+            measure.fullScalePhaseGuessRad = aligned.fullScalePhaseRad;
+            const Calibration calibrations[2] = {
+                Calibration::fromFullScalePhase(aligned.fullScalePhaseRad, r.fullScaleV),
+                measureCalibration(station, measure)};
+            for (int k = 0; k < 2; ++k) {
+                r.calibration = calibrations[k];
+                station.setWavelengthNm(from);
+                station.setCodes(aligned.codes);
+                station.setWavelengthNm(to);
+                const AlignmentResult moved = retarget(station, r);
+                stepReads[k].push_back(moved.reads);
+                if (station.alignedWithin(0.2)) ++ok[k];
+            }
+        }
+        std::printf("%-14s %4d %5.2f", design.name.c_str(), design.ringCount(), c.nn);
+        for (int k = 0; k < 2; ++k) {
+            std::vector<long>& v = stepReads[k];
+            std::sort(v.begin(), v.end());
+            std::printf(" | %4d/%-3d %7ld %7ld", ok[k], tried, v.empty() ? 0 : v[v.size() / 2], v.empty() ? 0 : v.back());
+        }
+        std::printf("\n");
+        std::fflush(stdout);
+    }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
     const int seeds = argc > 1 ? std::atoi(argv[1]) : 4;
@@ -152,5 +217,6 @@ int main(int argc, char** argv) {
         std::printf("\n");
         std::fflush(stdout);
     }
+    retargetAtStrongCrosstalk(seeds, firstSeed);
     return 0;
 }

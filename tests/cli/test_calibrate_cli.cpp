@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
+#include "session.hpp"
 
 using namespace ringalign::test;
 
@@ -113,5 +114,36 @@ TEST(CalibrateCli, StartSessionWithoutCalibrationSaysSoThenAligns) {
     EXPECT_NE(r.err.find("holds no heater calibration; aligning from scratch"), std::string::npos) << r.err;
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(nlohmann::json::parse(r.out)["method"], "fast");
+    std::remove(session.c_str());
+}
+
+// calibrate --session keeps the measured calibration (crosstalk included) with
+// the aligned codes and every read; --start-session re-targets from it, on a
+// chip whose neighbours take a fifth of each heater's shift.
+TEST(CalibrateCli, SessionKeepsTheMeasuredCrosstalkForReTargeting) {
+    const std::string session = tempPath("calibrated.json");
+    const std::string chip = "--sim --seed 202 --crosstalk 0.2 ";
+    const CommandResult c = runRingalign("calibrate " + chip + "--target 1550 --json --sample-id die-7 --session " +
+                                         shellQuote(session));
+    ASSERT_EQ(c.exitCode, 0) << c.err;
+    const nlohmann::json out = nlohmann::json::parse(c.out);
+    expectNearTruth(out);
+    const ringalign::Session saved = ringalign::loadSession(session);
+    EXPECT_TRUE(saved.complete);
+    EXPECT_EQ(saved.method, "calibrate");
+    EXPECT_EQ(saved.labels.sampleId, "die-7");
+    EXPECT_EQ(saved.result["codes"], out["codes"]);
+    EXPECT_EQ(saved.result["calibration"], out["calibration"]) << "the session keeps what was printed";
+    EXPECT_EQ(saved.reads.size(), out["reads"].get<size_t>() + out["alignment_reads"].get<size_t>());
+    EXPECT_EQ(saved.reads.back().stage.rfind("calibration-", 0), 0u) << "the calibration's reads journaled";
+
+    const CommandResult r = runRingalign("align " + chip + "--target 1550.6 --spectra none --json --start-session " +
+                                         shellQuote(session));
+    ASSERT_EQ(r.exitCode, 0) << r.err << r.out;
+    const nlohmann::json k = nlohmann::json::parse(r.out);
+    EXPECT_EQ(k["method"], "retarget");
+    EXPECT_LE(k["reads"].get<long>(), 10 * 5);
+    EXPECT_LT(k["drop_shortfall_db"].get<double>(), 0.2);
+    EXPECT_EQ(k["calibration"]["crosstalk"], out["calibration"]["crosstalk"]) << "the measured crosstalk carried on";
     std::remove(session.c_str());
 }

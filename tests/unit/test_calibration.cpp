@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "alignment_run.hpp"
 #include "calibration.hpp"
 #include "calibration_test_support.hpp"
 #include "chip_station.hpp"
@@ -352,4 +353,31 @@ TEST(Calibration, TheFitRunsAsWorkThatReadsNothing) {
     EXPECT_EQ(station.readsInside, 0);
     EXPECT_EQ(station.readsOutside, c.reads);  // every reading the calibration took came before the fit
     EXPECT_TRUE(c.hasCrosstalk());
+}
+
+// runAlignment with measureCalibration (what `calibrate` runs): aligned by
+// fast, then measured, the heaters left at the aligned codes, and the run's
+// calibration the measured one (crosstalk included) rather than fast's slopes.
+TEST(Calibration, AnAlignmentRunMeasuresItAndLeavesTheFilterAligned) {
+    const FilterDesign design = loadDesign("tworing");
+    const ChipSpec chip = crosstalkChip(31, design, 0.3);
+    ChipStation station(chip, design.lambda0Nm, 5);
+    AlignmentRunOptions o;
+    o.targetNm = design.lambda0Nm;
+    o.alignment.fast.model.design = design;
+    o.spectrumBefore = o.spectrumAfter = false;
+    o.measureCalibration = CalibrationOptions{};
+    o.measureCalibration->design = design;
+    const AlignmentRun run = runAlignment(station, o);
+    EXPECT_EQ(run.method, "calibrate");
+    EXPECT_TRUE(run.success);
+    ASSERT_TRUE(run.calibration.hasCrosstalk());
+    EXPECT_NEAR(run.calibration.crosstalk(0, 1), chip.crosstalk(0, 1), 0.01);
+    EXPECT_NEAR(run.calibration.v2piV[1] / chip.v2piV[1], 1.0, 0.03);
+    EXPECT_EQ(station.readCount(), run.result.reads + run.calibration.reads);
+    EXPECT_EQ(station.codes(), run.result.codes) << "left aligned";
+    EXPECT_TRUE(station.alignedWithin(0.2));
+
+    o.retarget = RetargetOptions{};
+    EXPECT_THROW(runAlignment(station, o), InputError);
 }
