@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "alignment.hpp"  // FastOptions
 #include "chip.hpp"
 #include "drift.hpp"
 #include "station.hpp"
@@ -39,6 +40,14 @@ CLI::Validator positiveNumber();
 
 // --method fast|paper, bound to method (its default shown).
 CLI::Option* addMethodOption(CLI::App& command, std::string& method);
+
+// --crosstalk-from FILE: a session whose calibration measured the crosstalk
+// (`calibrate --session` on a die of the same design, whose layout sets it).
+CLI::Option* addCrosstalkFromOption(CLI::App& command, std::string& path);
+// fast's through pass starts from that crosstalk instead of its guess
+// (the median of each heater's onto the ring before). InputError when the
+// session holds no measured crosstalk or has another number of rings.
+void startFromSessionCrosstalk(FastOptions& fast, const std::string& path, int ringCount);
 
 // The exit codes every command uses, and their help text.
 enum ExitCode { kExitOk = 0, kExitNotAligned = 1, kExitUsage = 2, kExitDeviceOrFile = 3 };

@@ -23,6 +23,7 @@ namespace {
 struct CalibrateOptions : StationOptions {
     double targetNm = 0;
     std::string sessionPath;
+    std::string crosstalkFrom;
     SessionLabels labels;
     bool json = false;
 };
@@ -60,6 +61,7 @@ int run(const CalibrateOptions& o) {
     options.targetNm = o.targetNm;
     options.alignment.method = AlignmentMethod::Fast;
     options.alignment.fast.model.design = design;
+    if (!o.crosstalkFrom.empty()) startFromSessionCrosstalk(options.alignment.fast, o.crosstalkFrom, station->ringCount());
     options.spectrumBefore = options.spectrumAfter = false;  // the calibration's own reads say what it measured
     options.sessionPath = o.sessionPath;
     options.labels = o.labels;
@@ -68,7 +70,8 @@ int run(const CalibrateOptions& o) {
     options.measureCalibration->design = *design;
     const AlignmentRun run = runAlignment(*station, options);
     const Calibration& c = run.calibration;
-    const bool ok = measured(c) && !run.result.aborted;
+    // a calibration of a filter that did not align fits readings far from where it is sensitive
+    const bool ok = measured(c) && run.success;
     if (o.json) {
         nlohmann::json j = {{"calibration", c.toJson()},
                             {"reads", c.reads},
@@ -76,11 +79,12 @@ int run(const CalibrateOptions& o) {
                             {"station", run.station},
                             {"target_nm", o.targetNm},
                             {"codes", run.result.codes},
+                            {"aligned", run.success},
                             {"measured", ok}};
         if (!run.chip.is_null()) j["chip"] = run.chip;
         std::cout << j.dump() << std::endl;
     } else {
-        printText(run.station, c, run.result.reads, !run.result.aborted);
+        printText(run.station, c, run.result.reads, run.success);
     }
     return ok ? kExitOk : kExitNotAligned;
 }
@@ -102,6 +106,7 @@ Command addCalibrateCommand(CLI::App& root) {
                   "Session file to write, every read journaled to FILE.journal meanwhile: its result holds the "
                   "aligned codes and the measured calibration, which align --start-session re-targets from")
         ->type_name("FILE");
+    addCrosstalkFromOption(*c, o->crosstalkFrom);
     addSessionLabelOptions(*c, o->labels);
     c->add_flag("--json", o->json, "Print calibration, reads, alignment_reads and, on a simulator, chip (the truth)");
     o->addTo(*c, "Simulated station", "Hardware station");

@@ -7,9 +7,11 @@
 #include <sstream>
 
 #include "alignment_run.hpp"  // FileError
+#include "calibration.hpp"
 #include "cli_app.hpp"
 #include "error.hpp"
 #include "objective.hpp"  // DeviceError
+#include "session.hpp"
 
 namespace ringalign::cli {
 
@@ -87,6 +89,32 @@ CLI::Option* addMethodOption(CLI::App& command, std::string& method) {
         ->check(quiet(CLI::IsMember({"fast", "paper"})))
         ->type_name("fast|paper")
         ->capture_default_str();
+}
+
+CLI::Option* addCrosstalkFromOption(CLI::App& command, std::string& path) {
+    return command
+        .add_option("--crosstalk-from", path,
+                    "Session of calibrate --session on a die of the same design: fast starts from the thermal "
+                    "crosstalk it measured instead of its guess of a few per cent (for chips whose rings heat "
+                    "their neighbours strongly)")
+        ->type_name("FILE");
+}
+
+void startFromSessionCrosstalk(FastOptions& fast, const std::string& path, int ringCount) {
+    const Session s = loadSession(path);
+    const nlohmann::json& r = s.result;
+    if (!r.is_object() || !r.contains("calibration") || !r["calibration"].is_object())
+        throw InputError(path + ": holds no calibration (calibrate --session measures one)");
+    if (r.contains("success") && r["success"] == false)
+        throw InputError(path + ": its run did not align the filter, so its calibration cannot be trusted");
+    const Calibration c = calibrationFromJson(r["calibration"], path + ": result field 'calibration'");
+    if (c.ringCount() != ringCount)
+        throw InputError(path + ": its calibration has " + std::to_string(c.ringCount()) + " rings, the station " +
+                         std::to_string(ringCount));
+    const double x = c.medianCrosstalkOntoRingBefore();
+    if (!(x >= 0 && x < 1))
+        throw InputError(path + ": its calibration holds no measured crosstalk (calibrate --session measures it)");
+    fast.through.neighbourCrosstalkGuess = x;
 }
 
 void ChipSourceOptions::addTo(CLI::App& command, const std::string& group, bool designNeedsSeed) {

@@ -1,6 +1,8 @@
 #include "calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "error.hpp"
 #include "json_fields.hpp"
@@ -16,6 +18,15 @@ std::vector<double> Calibration::fullScalePhaseRad(double fullScaleV) const {
         out.push_back(2.0 * M_PI * r * r);
     }
     return out;
+}
+
+double Calibration::medianCrosstalkOntoRingBefore() const {
+    if (!hasCrosstalk() || ringCount() < 2) return std::numeric_limits<double>::quiet_NaN();
+    std::vector<double> x;
+    for (int k = 1; k < ringCount(); ++k) x.push_back(crosstalk(k - 1, k));
+    std::sort(x.begin(), x.end());
+    const size_t m = x.size() / 2;
+    return x.size() % 2 ? x[m] : 0.5 * (x[m - 1] + x[m]);
 }
 
 Calibration Calibration::fromFullScalePhase(const std::vector<double>& fullScalePhaseRad, double fullScaleV) {

@@ -42,6 +42,12 @@ struct Calibration {
     std::vector<double> fullScalePhaseRad(double fullScaleV) const;
     static Calibration fromFullScalePhase(const std::vector<double>& fullScalePhaseRad, double fullScaleV);
 
+    // The median of each heater's crosstalk onto the ring before it (entries
+    // (k-1, k)): what fast's through pass compensates, heaters taken alike
+    // (FastOptions::ThroughPass::neighbourCrosstalkGuess). NaN without a
+    // measured crosstalk or with one ring.
+    double medianCrosstalkOntoRingBefore() const;
+
     // {"v2pi_v", "v2pi_basis", "crosstalk", "v2pi_uncertainty_v", "crosstalk_uncertainty", "reads"};
     // what is not known is null.
     nlohmann::json toJson() const;

@@ -381,3 +381,18 @@ TEST(Calibration, AnAlignmentRunMeasuresItAndLeavesTheFilterAligned) {
     o.retarget = RetargetOptions{};
     EXPECT_THROW(runAlignment(station, o), InputError);
 }
+
+TEST(Calibration, MedianCrosstalkOntoTheRingBefore) {
+    Calibration c;
+    c.v2piV = {2.0, 2.0, 2.0, 2.0};
+    EXPECT_TRUE(std::isnan(c.medianCrosstalkOntoRingBefore())) << "no crosstalk measured";
+    c.crosstalk = Eigen::MatrixXd::Identity(4, 4);
+    c.crosstalk(0, 1) = 0.3;  // heater 2 onto ring 1
+    c.crosstalk(1, 2) = 0.5;
+    c.crosstalk(2, 3) = 0.1;
+    c.crosstalk(1, 0) = 0.9;  // onto the ring after: not what the pass compensates
+    EXPECT_DOUBLE_EQ(c.medianCrosstalkOntoRingBefore(), 0.3);
+    c.v2piV = {2.0};
+    c.crosstalk = Eigen::MatrixXd::Identity(1, 1);
+    EXPECT_TRUE(std::isnan(c.medianCrosstalkOntoRingBefore())) << "one ring";
+}
