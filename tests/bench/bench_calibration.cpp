@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,27 @@ using namespace ringalign;
 using namespace ringalign::test;
 
 namespace {
+
+// A chip aligned by fast at the design's centre and the re-targeting that
+// moves it by a third of the FSR (calibration left to the caller); nothing
+// when fast did not align it.
+struct Move {
+    AlignmentResult aligned;
+    RetargetOptions retarget;
+};
+std::optional<Move> alignForMove(ChipStation& station, const FilterDesign& design) {
+    FastOptions fast;
+    fast.model.design = design;
+    Move m;
+    m.aligned = alignFast(station, fast);
+    if (!station.alignedWithin(0.2) || m.aligned.fullScalePhaseRad.empty()) return std::nullopt;
+    m.retarget.startCodes = m.aligned.codes;
+    m.retarget.fullScaleV = station.voltageForCode(station.codeMax());
+    m.retarget.fromTargetNm = design.lambda0Nm;
+    m.retarget.toTargetNm = design.lambda0Nm + design.fsrEstimateNm() / 3;
+    m.retarget.design = design;
+    return m;
+}
 
 // Chips with strong nearest-neighbour crosstalk, aligned by fast, then moved
 // by a third of the FSR (with the centring) from fast's calibration (no
@@ -54,19 +76,13 @@ void retargetAtStrongCrosstalk(int seeds, std::uint64_t firstSeed) {
         std::vector<long> stepReads[2];
         for (int s = 0; s < seeds; ++s) {
             const std::uint64_t seed = firstSeed + s;
-            const double from = design.lambda0Nm, to = from + design.fsrEstimateNm() / 3;
-            ChipStation station(crosstalkChip(seed, design, c.nn), from, seed * 3 + 1);
-            FastOptions fast;
-            fast.model.design = design;
-            const AlignmentResult aligned = alignFast(station, fast);
-            if (!station.alignedWithin(0.2) || aligned.fullScalePhaseRad.empty()) continue;  // nothing to move
+            ChipStation station(crosstalkChip(seed, design, c.nn), design.lambda0Nm, seed * 3 + 1);
+            std::optional<Move> move = alignForMove(station, design);
+            if (!move) continue;  // nothing to move
             ++tried;
-            RetargetOptions r;
-            r.startCodes = aligned.codes;
-            r.fullScaleV = station.voltageForCode(station.codeMax());
-            r.fromTargetNm = from;
-            r.toTargetNm = to;
-            r.design = design;
+            const AlignmentResult& aligned = move->aligned;
+            RetargetOptions& r = move->retarget;
+            const double from = r.fromTargetNm, to = r.toTargetNm;
             CalibrationOptions measure;
             measure.design = design;
             measure.fullScaleV = r.fullScaleV;
@@ -175,20 +191,14 @@ int main(int argc, char** argv) {
         std::vector<double> centreErrorPm[2];
         for (int s = 0; s < seeds; ++s) {
             const std::uint64_t seed = firstSeed + s;
-            const double from = design.lambda0Nm, to = from + design.fsrEstimateNm() / 3;
-            ChipStation station(randomChip(seed, design), from, seed * 3 + 1);
-            FastOptions fast;
-            fast.model.design = design;
-            const AlignmentResult aligned = alignFast(station, fast);
-            if (!station.alignedWithin(0.2) || aligned.fullScalePhaseRad.empty()) continue;  // nothing to move
+            ChipStation station(randomChip(seed, design), design.lambda0Nm, seed * 3 + 1);
+            std::optional<Move> move = alignForMove(station, design);
+            if (!move) continue;  // nothing to move
             ++tried;
-            RetargetOptions r;
-            r.startCodes = aligned.codes;
-            r.fullScaleV = station.voltageForCode(station.codeMax());
+            const AlignmentResult& aligned = move->aligned;
+            RetargetOptions& r = move->retarget;
+            const double from = r.fromTargetNm, to = r.toTargetNm;
             r.calibration = Calibration::fromFullScalePhase(aligned.fullScalePhaseRad, r.fullScaleV);
-            r.fromTargetNm = from;
-            r.toTargetNm = to;
-            r.design = design;
             for (int centred = 0; centred < 2; ++centred) {
                 station.setWavelengthNm(from);
                 station.setCodes(aligned.codes);

@@ -59,6 +59,12 @@ std::string tempPath(const std::string& name) {
     return "/tmp/ringalign-calibrate-" + std::to_string(::getpid()) + "-" + name;
 }
 
+// A two-ring chip aligned at 1550 nm by fast, its session (fast's heater slopes, no crosstalk) at `session`.
+CommandResult alignTwoRingSession(const std::string& session) {
+    return runRingalign("align --sim --seed 21 --design tworing --target 1550 --spectra none --session " +
+                        shellQuote(session));
+}
+
 }  // namespace
 
 // align reports fast's heater estimate under `calibration` (crosstalk unknown:
@@ -89,8 +95,7 @@ TEST(CalibrateCli, AlignKeepsItsCalibrationAndReTargetsFromTheSession) {
 // achieved (exit 1), and the ring held at the limit is named, as for an alignment.
 TEST(CalibrateCli, StartSessionBeyondTheLimitFallsShortAndNamesTheRing) {
     const std::string session = tempPath("limit.json");
-    const CommandResult a = runRingalign("align --sim --seed 21 --design tworing --target 1550 --spectra none --session " +
-                                         shellQuote(session));
+    const CommandResult a = alignTwoRingSession(session);
     ASSERT_EQ(a.exitCode, 0) << a.err;
     const CommandResult r = runRingalign("align --sim --seed 21 --design tworing --target 1550.6 --spectra none --json "
                                          "--voltage-limit 1.5 --start-session " + shellQuote(session));
@@ -159,8 +164,7 @@ TEST(CalibrateCli, SessionKeepsTheMeasuredCrosstalkForReTargetingAndOtherDies) {
 
 TEST(CalibrateCli, CrosstalkFromASessionWithoutItIsAClearError) {
     const std::string session = tempPath("fast-only.json");
-    const CommandResult a = runRingalign("align --sim --seed 21 --design tworing --target 1550 --spectra none --session " +
-                                         shellQuote(session));
+    const CommandResult a = alignTwoRingSession(session);
     ASSERT_EQ(a.exitCode, 0) << a.err;
     const CommandResult r = runRingalign("align --sim --seed 22 --design tworing --target 1550 --spectra none "
                                          "--crosstalk-from " + shellQuote(session));
