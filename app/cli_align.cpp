@@ -23,7 +23,7 @@ struct AlignOptions : StationOptions {
     std::string method = "fast";
     std::string sessionPath;
     std::string startSession;
-    std::string crosstalkFrom;
+    CrosstalkStartOptions crosstalkStart;
     SessionLabels labels;
     bool json = false;
     bool noModel = false;
@@ -97,7 +97,7 @@ Command addAlignCommand(CLI::App& root) {
                   "Re-target from this aligned session: its final codes and heater calibration predict the codes "
                   "at --target, then a short polish (without a calibration: a normal alignment)")
         ->type_name("FILE");
-    addCrosstalkFromOption(*c, o->crosstalkFrom);
+    o->crosstalkStart.addTo(*c);
     addSessionLabelOptions(*c, o->labels);
     c->add_flag("--json", o->json, "Print the result as one JSON object");
     c->add_option("--spectra", o->spectra,
@@ -147,8 +147,7 @@ Command addAlignCommand(CLI::App& root) {
                     options.spectrumAfter = o->spectra != "none";
                     options.labels = o->labels;
                     std::unique_ptr<Station> station = makeStation(*o, o->targetNm);
-                    if (!o->crosstalkFrom.empty())
-                        startFromSessionCrosstalk(options.alignment.fast, o->crosstalkFrom, station->ringCount());
+                    o->crosstalkStart.applyTo(options.alignment.fast, station->ringCount());
                     if (!o->startSession.empty()) options.retarget = retargetFrom(*o, *station);
                     const AlignmentRun run = runAlignment(*station, options);
                     for (const HeaterLimit& l : run.limits) std::cerr << "ringalign align: " << l.message() << "\n";

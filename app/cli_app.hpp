@@ -41,13 +41,19 @@ CLI::Validator positiveNumber();
 // --method fast|paper, bound to method (its default shown).
 CLI::Option* addMethodOption(CLI::App& command, std::string& method);
 
-// --crosstalk-from FILE: a session whose calibration measured the crosstalk
-// (`calibrate --session` on a die of the same design, whose layout sets it).
-CLI::Option* addCrosstalkFromOption(CLI::App& command, std::string& path);
-// fast's through pass starts from that crosstalk instead of its guess
-// (the median of each heater's onto the ring before). InputError when the
-// session holds no measured crosstalk or has another number of rings.
-void startFromSessionCrosstalk(FastOptions& fast, const std::string& path, int ringCount);
+// Where fast's through pass starts its crosstalk estimate (each heater's onto
+// the ring before) instead of its guess of 0.03: --crosstalk-from FILE, a
+// session whose calibration measured it (`calibrate --session` on a die of
+// the same design, whose layout sets it), or --crosstalk-guess X, the
+// layout's as its engineer expects it (a thermal simulation, a die before).
+struct CrosstalkStartOptions {
+    std::string sessionPath;
+    double guess = -1;  // < 0: not given
+    void addTo(CLI::App& command);
+    // InputError when the session holds no measured crosstalk, has another
+    // number of rings, or its run did not align.
+    void applyTo(FastOptions& fast, int ringCount) const;
+};
 
 // The exit codes every command uses, and their help text.
 enum ExitCode { kExitOk = 0, kExitNotAligned = 1, kExitUsage = 2, kExitDeviceOrFile = 3 };

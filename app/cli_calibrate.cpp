@@ -23,7 +23,7 @@ namespace {
 struct CalibrateOptions : StationOptions {
     double targetNm = 0;
     std::string sessionPath;
-    std::string crosstalkFrom;
+    CrosstalkStartOptions crosstalkStart;
     SessionLabels labels;
     bool json = false;
 };
@@ -61,7 +61,7 @@ int run(const CalibrateOptions& o) {
     options.targetNm = o.targetNm;
     options.alignment.method = AlignmentMethod::Fast;
     options.alignment.fast.model.design = design;
-    if (!o.crosstalkFrom.empty()) startFromSessionCrosstalk(options.alignment.fast, o.crosstalkFrom, station->ringCount());
+    o.crosstalkStart.applyTo(options.alignment.fast, station->ringCount());
     options.spectrumBefore = options.spectrumAfter = false;  // the calibration's own reads say what it measured
     options.sessionPath = o.sessionPath;
     options.labels = o.labels;
@@ -106,7 +106,7 @@ Command addCalibrateCommand(CLI::App& root) {
                   "Session file to write, every read journaled to FILE.journal meanwhile: its result holds the "
                   "aligned codes and the measured calibration, which align --start-session re-targets from")
         ->type_name("FILE");
-    addCrosstalkFromOption(*c, o->crosstalkFrom);
+    o->crosstalkStart.addTo(*c);
     addSessionLabelOptions(*c, o->labels);
     c->add_flag("--json", o->json, "Print calibration, reads, alignment_reads and, on a simulator, chip (the truth)");
     o->addTo(*c, "Simulated station", "Hardware station");

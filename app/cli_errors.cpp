@@ -91,16 +91,29 @@ CLI::Option* addMethodOption(CLI::App& command, std::string& method) {
         ->capture_default_str();
 }
 
-CLI::Option* addCrosstalkFromOption(CLI::App& command, std::string& path) {
-    return command
-        .add_option("--crosstalk-from", path,
-                    "Session of calibrate --session on a die of the same design: fast starts from the thermal "
-                    "crosstalk it measured instead of its guess of a few per cent (for chips whose rings heat "
-                    "their neighbours strongly)")
-        ->type_name("FILE");
+void CrosstalkStartOptions::addTo(CLI::App& command) {
+    const std::string g = "Thermal crosstalk";
+    auto* from = command
+                     .add_option("--crosstalk-from", sessionPath,
+                                 "Session of calibrate --session on a die of the same design: fast starts from the "
+                                 "thermal crosstalk measured there instead of its guess of 0.03 (for chips whose rings "
+                                 "heat their neighbours strongly)")
+                     ->type_name("FILE")
+                     ->group(g);
+    command
+        .add_option("--crosstalk-guess", guess,
+                    "fast's starting estimate of each heater's crosstalk onto the ring before, a fraction of its own "
+                    "ring's shift (default 0.03), as the layout is expected to have it")
+        ->type_name("X")
+        ->check(CLI::Range(0.0, 0.999))
+        ->excludes(from)
+        ->group(g);
 }
 
-void startFromSessionCrosstalk(FastOptions& fast, const std::string& path, int ringCount) {
+void CrosstalkStartOptions::applyTo(FastOptions& fast, int ringCount) const {
+    if (guess >= 0) fast.through.neighbourCrosstalkGuess = guess;
+    if (sessionPath.empty()) return;
+    const std::string& path = sessionPath;
     const Session s = loadSession(path);
     const nlohmann::json& r = s.result;
     if (!r.is_object() || !r.contains("calibration") || !r["calibration"].is_object())

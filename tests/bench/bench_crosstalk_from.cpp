@@ -3,7 +3,8 @@
 // `align --crosstalk-from` gives it): per design and crosstalk, the first
 // die before the others that fast aligns is calibrated (measureCalibration,
 // as `calibrate --session`; its seed and the median crosstalk onto the ring
-// before are printed), then the other dies are aligned both ways. Prints success
+// before are printed), then the other dies are aligned both ways, and a
+// third from the layout's own crosstalk (`--crosstalk-guess` with it). Prints success
 // (drop within 0.2 dB of the aligned filter's), median and p95 reads. Run by hand:
 //   build/tests/bench/bench_crosstalk_from [dies=20] [first seed=301]
 #include <algorithm>
@@ -44,9 +45,8 @@ int main(int argc, char** argv) {
     for (double nn : {0.1, 0.3, 0.5}) cases.push_back({loadDesign("paper5"), nn});
     cases.push_back({loadDesign("tworing"), 0.5});
     for (std::uint64_t s : {8ull, 9ull}) cases.push_back({randomDesign(s, 2, 6).design, 0.3});
-    std::printf("%-12s %4s %5s %5s %8s | %-23s | %-23s\n", "design", "N", "xt", "die", "measured",
-                "fast alone: ok, median, p95",
-                "from the measured");
+    std::printf("%-12s %4s %5s %5s %8s | %-23s | %-23s | %-23s\n", "design", "N", "xt", "die", "measured",
+                "fast alone: ok, median, p95", "from the measured", "from the layout's own");
     for (const Case& c : cases) {
         const FilterDesign& design = c.design;
         // the calibrated die: the first before the others that fast aligns
@@ -70,13 +70,15 @@ int main(int argc, char** argv) {
         FastOptions fast;
         fast.model.design = design;
         std::printf("%-12s %4d %5.2f %5d %8.3f", design.name.c_str(), design.ringCount(), c.nn, calibratedDie, measured);
-        Figures figures[2];
-        for (int k = 0; k < 2; ++k) {
+        Figures figures[3];
+        for (int k = 0; k < 3; ++k) {
             FastOptions o = fast;
-            if (k == 1) {
-                if (!(measured >= 0 && measured < 1)) break;
-                o.through.neighbourCrosstalkGuess = measured;
+            if (k == 1 && !(measured >= 0 && measured < 1)) {
+                std::printf(" | %-23s", "-");
+                continue;
             }
+            if (k == 1) o.through.neighbourCrosstalkGuess = measured;
+            if (k == 2) o.through.neighbourCrosstalkGuess = c.nn;  // the layout's own, as --crosstalk-guess
             for (int d = 0; d < dies; ++d) {
                 const std::uint64_t seed = firstSeed + d;
                 ChipStation station(crosstalkChip(seed, design, c.nn), design.lambda0Nm, seed * 3 + 1);

@@ -176,5 +176,20 @@ TEST(CalibrateCli, CrosstalkFromASessionWithoutItIsAClearError) {
     EXPECT_NE(rings.err.find("its calibration has 2 rings, the station 5"), std::string::npos) << rings.err;
     const CommandResult missing = runRingalign("align --sim --seed 22 --target 1550 --crosstalk-from /nonexistent/s.json");
     EXPECT_EQ(missing.exitCode, 2) << missing.err;
+    const CommandResult both = runRingalign("align --sim --seed 22 --target 1550 --crosstalk-guess 0.3 --crosstalk-from " +
+                                            shellQuote(session));
+    EXPECT_EQ(both.exitCode, 2) << both.err;
+    EXPECT_NE(both.err.find("excludes"), std::string::npos) << both.err;
     std::remove(session.c_str());
+}
+
+// The layout's crosstalk as its engineer expects it: the die fast alone does
+// not align at 0.3 (above) aligns from the guess.
+TEST(CalibrateCli, CrosstalkGuessStartsFastFromTheLayoutsCrosstalk) {
+    const CommandResult r =
+        runRingalign("align --sim --seed 301 --crosstalk 0.3 --target 1550 --spectra none --json --crosstalk-guess 0.3");
+    ASSERT_EQ(r.exitCode, 0) << r.err << r.out;
+    EXPECT_LT(nlohmann::json::parse(r.out)["drop_shortfall_db"].get<double>(), 0.2);
+    const CommandResult bad = runRingalign("align --sim --seed 301 --target 1550 --crosstalk-guess 1.5");
+    EXPECT_EQ(bad.exitCode, 2) << bad.err;
 }
