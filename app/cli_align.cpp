@@ -42,6 +42,9 @@ std::optional<RetargetOptions> retargetFrom(const AlignOptions& o, const Station
         return std::nullopt;
     };
     if (s.calibration.empty()) return fallBack("holds no heater calibration");
+    if (s.calibration.fitRejected())
+        return fallBack("holds a calibration whose fit did not explain its readings (chi-square per degree of freedom " +
+                        std::to_string(s.calibration.reducedChiSquare) + ")");
     if (!std::isfinite(s.targetNm)) return fallBack("holds no target wavelength");
     const std::optional<FilterDesign> design = o.knownDesign();
     if (!design) return fallBack("cannot be re-targeted without the filter's design (--design)");

@@ -51,7 +51,7 @@ struct CrosstalkStartOptions {
     double guess = -1;  // < 0: not given
     void addTo(CLI::App& command);
     // InputError when the session holds no measured crosstalk, has another
-    // number of rings, or its run did not align.
+    // number of rings, or its fit did not explain the readings.
     void applyTo(FastOptions& fast, int ringCount) const;
 };
 

@@ -1,9 +1,10 @@
 // `ringalign calibrate`: aligns the filter at the target (fast), then
 // measures each heater's efficiency (v2pi) and the thermal crosstalk matrix
 // from the readings (core/calibration.hpp), as one run (runAlignment) whose
-// session keeps the measured calibration for `align --start-session`. Exit 0 measured, 1 not measured
-// (the filter did not align or the fit did not converge), 2 bad arguments or
-// input file, 3 a device or file error.
+// session keeps the measured calibration for `align --start-session`. Exit
+// 0 measured, 1 not (the fit did not converge, or its residuals show the
+// design's model did not find the chip), 2 bad arguments or input file, 3 a
+// device or file error.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -70,8 +71,14 @@ int run(const CalibrateOptions& o) {
     options.measureCalibration->design = *design;
     const AlignmentRun run = runAlignment(*station, options);
     const Calibration& c = run.calibration;
-    // a calibration of a filter that did not align fits readings far from where it is sensitive
-    const bool ok = measured(c) && run.success;
+    // Trusted when the fit explains the readings: a filter left a little
+    // short of aligned still reads sensitively along every heater's sweep.
+    const bool ok = measured(c) && !run.result.aborted && !c.fitRejected();
+    if (!run.success) std::cerr << "ringalign calibrate: the filter did not align; the calibration is from where it is\n";
+    if (c.fitRejected())
+        std::cerr << "ringalign calibrate: the fit leaves residuals of " << std::sqrt(c.reducedChiSquare)
+                  << " times the noise (chi-square per degree of freedom " << c.reducedChiSquare
+                  << "): the design's model did not find this chip, so the calibration is not trusted\n";
     if (o.json) {
         nlohmann::json j = {{"calibration", c.toJson()},
                             {"reads", c.reads},

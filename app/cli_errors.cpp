@@ -118,9 +118,10 @@ void CrosstalkStartOptions::applyTo(FastOptions& fast, int ringCount) const {
     const nlohmann::json& r = s.result;
     if (!r.is_object() || !r.contains("calibration") || !r["calibration"].is_object())
         throw InputError(path + ": holds no calibration (calibrate --session measures one)");
-    if (r.contains("success") && r["success"] == false)
-        throw InputError(path + ": its run did not align the filter, so its calibration cannot be trusted");
     const Calibration c = calibrationFromJson(r["calibration"], path + ": result field 'calibration'");
+    if (c.fitRejected())
+        throw InputError(path + ": its calibration's fit did not explain the readings (chi-square per degree of "
+                         "freedom " + std::to_string(c.reducedChiSquare) + "), so it cannot be trusted");
     if (c.ringCount() != ringCount)
         throw InputError(path + ": its calibration has " + std::to_string(c.ringCount()) + " rings, the station " +
                          std::to_string(ringCount));

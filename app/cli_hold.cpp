@@ -91,7 +91,8 @@ Command addHoldCommand(CLI::App& root) {
                         const double fullScaleV = station->voltageForCode(station->codeMax());
                         const SessionSettings s = sessionSettings(o->startSession, station->ringCount(), fullScaleV);
                         options.startCodes = s.codes;
-                        if (!s.calibration.empty()) options.hold.fullScalePhaseRad = s.calibration.fullScalePhaseRad(fullScaleV);
+                        if (!s.calibration.empty() && !s.calibration.fitRejected())
+                            options.hold.fullScalePhaseRad = s.calibration.fullScalePhaseRad(fullScaleV);
                     }
                     interrupted = 0;
                     std::signal(SIGINT, onInterrupt);

@@ -88,7 +88,8 @@ json Calibration::toJson() const {
             {"v2pi_uncertainty_v", v2piUncertaintyV.empty() ? json(nullptr) : json(v2piUncertaintyV)},
             {"crosstalk", matrixJson(crosstalk)},
             {"crosstalk_uncertainty", matrixJson(crosstalkUncertainty)},
-            {"reads", reads}};
+            {"reads", reads},
+            {"reduced_chi_square", std::isfinite(reducedChiSquare) ? json(reducedChiSquare) : json(nullptr)}};
 }
 
 Calibration calibrationFromJson(const json& k, const std::string& origin, double fullScaleV) {
@@ -136,6 +137,11 @@ Calibration calibrationFromJson(const json& k, const std::string& origin, double
     }
     if (k.contains("crosstalk_uncertainty"))
         c.crosstalkUncertainty = matrixFrom(k["crosstalk_uncertainty"], n, "crosstalk_uncertainty", origin);
+    if (k.contains("reduced_chi_square") && !k["reduced_chi_square"].is_null()) {
+        if (!k["reduced_chi_square"].is_number() || !(k["reduced_chi_square"].get<double>() >= 0))
+            throw InputError(origin + ": field 'reduced_chi_square' must be a number, zero or more");
+        c.reducedChiSquare = k["reduced_chi_square"].get<double>();
+    }
     if (k.contains("reads")) {
         if (!k["reads"].is_number_integer() || k["reads"].get<long>() < 0)
             throw InputError(origin + ": field 'reads' must be a count");

@@ -7,6 +7,7 @@
 // the reads it took. The one calibration type of the project: `calibrate`
 // measures it, `align` reports what it estimated on the way in, the hold and
 // re-targeting start from it, sessions keep it (result key "calibration").
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,12 @@ namespace ringalign {
 enum class V2piBasis { Measured, AtBound, Borrowed };
 const char* v2piBasisName(V2piBasis basis);  // "measured", "at_bound", "borrowed"
 
+// Where a fit that explains the readings leaves 1-3 (the noise, plus about
+// one from the 8-bit codes' steps), its gross failures leave hundreds to 1e5
+// (strong crosstalk the fit did not find; bench_calibration's chips): above
+// this, residuals of over three times the noise, the model has not found the chip.
+constexpr double kTrustedChiSquarePerDof = 10.0;
+
 struct Calibration {
     std::vector<double> v2piV;             // N, volts
     std::vector<V2piBasis> v2piBasis;      // N; empty: every one measured
@@ -32,8 +39,16 @@ struct Calibration {
     Eigen::MatrixXd crosstalk;             // N x N; 0 x 0: not measured (JSON null)
     Eigen::MatrixXd crosstalkUncertainty;  // N x N, 1 sigma; 0 x 0: not known
     long reads = 0;                        // the reads the estimate took
+    // measureCalibration's fit: chi-square per degree of freedom of its
+    // residuals against the measured noise (about 1-2 where the model
+    // explains the readings); NaN: not from that fit.
+    double reducedChiSquare = std::numeric_limits<double>::quiet_NaN();
 
     int ringCount() const { return static_cast<int>(v2piV.size()); }
+    // From the fit, whose residuals the design's model does not explain
+    // (reducedChiSquare above kTrustedChiSquarePerDof): the estimates are not
+    // to be used, whatever their uncertainties say.
+    bool fitRejected() const { return reducedChiSquare > kTrustedChiSquarePerDof; }
     bool empty() const { return v2piV.empty(); }
     bool hasCrosstalk() const { return crosstalk.rows() == ringCount() && crosstalk.cols() == ringCount() && !empty(); }
 
@@ -48,8 +63,8 @@ struct Calibration {
     // measured crosstalk or with one ring.
     double medianCrosstalkOntoRingBefore() const;
 
-    // {"v2pi_v", "v2pi_basis", "crosstalk", "v2pi_uncertainty_v", "crosstalk_uncertainty", "reads"};
-    // what is not known is null.
+    // {"v2pi_v", "v2pi_basis", "crosstalk", "v2pi_uncertainty_v", "crosstalk_uncertainty", "reads",
+    // "reduced_chi_square"}; what is not known is null.
     nlohmann::json toJson() const;
 };
 

@@ -126,6 +126,7 @@ Calibration measureCalibration(Objective& objective, const CalibrationOptions& o
     c.crosstalk = fit.crosstalk;
     c.crosstalkUncertainty = fit.crosstalkSigma;
     c.reads = objective.readCount() - readsBefore;
+    c.reducedChiSquare = fit.reducedChiSquare;
     return c;
 }
 

@@ -193,3 +193,31 @@ TEST(CalibrateCli, CrosstalkGuessStartsFastFromTheLayoutsCrosstalk) {
     const CommandResult bad = runRingalign("align --sim --seed 301 --target 1550 --crosstalk-guess 1.5");
     EXPECT_EQ(bad.exitCode, 2) << bad.err;
 }
+
+// A session whose calibration's fit did not explain its readings (as on a
+// chip the model never found): re-targeting falls back to aligning, and
+// --crosstalk-from refuses it.
+TEST(CalibrateCli, AnUntrustedCalibrationIsNotUsed) {
+    const std::string session = tempPath("untrusted.json");
+    const std::string calibrated = tempPath("untrusted-calibration.json");
+    const CommandResult a = runRingalign("calibrate --sim --seed 21 --design tworing --target 1550 --session " +
+                                         shellQuote(session));
+    ASSERT_EQ(a.exitCode, 0) << a.err;
+    ringalign::Session s = ringalign::loadSession(session);
+    ASSERT_TRUE(s.result["calibration"]["reduced_chi_square"].is_number());
+    EXPECT_LE(s.result["calibration"]["reduced_chi_square"].get<double>(), 10.0);
+    s.result["calibration"]["reduced_chi_square"] = 4180.0;
+    ringalign::saveSession(s, calibrated);
+
+    const CommandResult r = runRingalign("align --sim --seed 21 --design tworing --target 1550.4 --spectra none --json "
+                                         "--start-session " + shellQuote(calibrated));
+    EXPECT_NE(r.err.find("holds a calibration whose fit did not explain its readings"), std::string::npos) << r.err;
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["method"], "fast");
+    const CommandResult x = runRingalign("align --sim --seed 22 --design tworing --target 1550 --spectra none "
+                                         "--crosstalk-from " + shellQuote(calibrated));
+    EXPECT_EQ(x.exitCode, 2);
+    EXPECT_NE(x.err.find("its calibration's fit did not explain the readings"), std::string::npos) << x.err;
+    std::remove(session.c_str());
+    std::remove(calibrated.c_str());
+}

@@ -55,6 +55,14 @@ TEST(Calibration, JsonRoundTripAndUnknownCrosstalkIsNull) {
     EXPECT_EQ(back.v2piUncertaintyV, c.v2piUncertaintyV);
     EXPECT_DOUBLE_EQ(back.crosstalk(0, 1), 0.3);
     EXPECT_EQ(back.reads, 120);
+    EXPECT_TRUE(c.toJson()["reduced_chi_square"].is_null()) << "not from the fit";
+    EXPECT_FALSE(c.fitRejected());
+    c.reducedChiSquare = 4180.0;
+    EXPECT_DOUBLE_EQ(calibrationFromJson(c.toJson(), "test").reducedChiSquare, 4180.0);
+    EXPECT_TRUE(calibrationFromJson(c.toJson(), "test").fitRejected());
+    nlohmann::json negative = c.toJson();
+    negative["reduced_chi_square"] = -1;
+    EXPECT_THROW(calibrationFromJson(negative, "test"), InputError);
 
     const Calibration slopesOnly = Calibration::fromFullScalePhase({4 * M_PI, 2 * M_PI}, 3.0);
     EXPECT_NEAR(slopesOnly.v2piV[0], 3.0 / std::sqrt(2.0), 1e-12);
@@ -104,6 +112,8 @@ TEST(Calibration, ChipsWithoutCrosstalk) {
 TEST(Calibration, ChipsWithStrongCrosstalk) {
     for (double nearest : {0.2, 0.5}) {
         const Measured m = calibrate(5, nearest);
+        EXPECT_LE(m.calibration.reducedChiSquare, 3.0) << "the model explains the readings";
+        EXPECT_FALSE(m.calibration.fitRejected());
         for (int i = 0; i < 2; ++i) {
             EXPECT_NEAR(m.calibration.v2piV[i] / m.chip.v2piV[i], 1.0, 0.03) << "crosstalk " << nearest;
             EXPECT_NEAR(m.calibration.crosstalk(i, 1 - i), nearest, 0.01) << "crosstalk " << nearest;
@@ -170,6 +180,8 @@ TEST(Calibration, TheFitNeverLeavesThePhysicalRange) {
         EXPECT_TRUE(std::isfinite(cal.v2piV[i]) && cal.v2piV[i] > 0) << "ring " << i;
         EXPECT_TRUE(std::isfinite(cal.v2piUncertaintyV[i])) << "ring " << i;
     }
+    // the model never found this chip (fast does not align it first): its residuals say so
+    EXPECT_TRUE(cal.fitRejected()) << "chi-square per degree of freedom " << cal.reducedChiSquare;
 }
 
 TEST(Calibration, TruthWithinThreeSigmaAndSigmaGrowsWithNoise) {
