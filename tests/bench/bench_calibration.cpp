@@ -57,6 +57,14 @@ std::optional<Move> alignForMove(ChipStation& station, const FilterDesign& desig
     return m;
 }
 
+// The chip put back where fast aligned it, then re-targeted.
+AlignmentResult runMove(ChipStation& station, const Move& m) {
+    station.setWavelengthNm(m.retarget.fromTargetNm);
+    station.setCodes(m.aligned.codes);
+    station.setWavelengthNm(m.retarget.toTargetNm);
+    return retarget(station, m.retarget);
+}
+
 // Chips with strong nearest-neighbour crosstalk, aligned by fast, then moved
 // by a third of the FSR (with the centring) from fast's calibration (no
 // crosstalk) and from the one measured (measureCalibration, as `calibrate
@@ -80,23 +88,16 @@ void retargetAtStrongCrosstalk(int seeds, std::uint64_t firstSeed) {
             std::optional<Move> move = alignForMove(station, design);
             if (!move) continue;  // nothing to move
             ++tried;
-            const AlignmentResult& aligned = move->aligned;
-            RetargetOptions& r = move->retarget;
-            const double from = r.fromTargetNm, to = r.toTargetNm;
             CalibrationOptions measure;
             measure.design = design;
-            measure.fullScaleV = r.fullScaleV;
-            measure.fullScalePhaseGuessRad = aligned.fullScalePhaseRad;
+            measure.fullScaleV = move->retarget.fullScaleV;
+            measure.fullScalePhaseGuessRad = move->aligned.fullScalePhaseRad;
             const Calibration calibrations[2] = {
-                Calibration::fromFullScalePhase(aligned.fullScalePhaseRad, r.fullScaleV),
+                Calibration::fromFullScalePhase(move->aligned.fullScalePhaseRad, measure.fullScaleV),
                 measureCalibration(station, measure)};
             for (int k = 0; k < 2; ++k) {
-                r.calibration = calibrations[k];
-                station.setWavelengthNm(from);
-                station.setCodes(aligned.codes);
-                station.setWavelengthNm(to);
-                const AlignmentResult moved = retarget(station, r);
-                stepReads[k].push_back(moved.reads);
+                move->retarget.calibration = calibrations[k];
+                stepReads[k].push_back(runMove(station, *move).reads);
                 if (station.alignedWithin(0.2)) ++ok[k];
             }
         }
@@ -195,17 +196,12 @@ int main(int argc, char** argv) {
             std::optional<Move> move = alignForMove(station, design);
             if (!move) continue;  // nothing to move
             ++tried;
-            const AlignmentResult& aligned = move->aligned;
             RetargetOptions& r = move->retarget;
-            const double from = r.fromTargetNm, to = r.toTargetNm;
-            r.calibration = Calibration::fromFullScalePhase(aligned.fullScalePhaseRad, r.fullScaleV);
+            const double to = r.toTargetNm;
+            r.calibration = Calibration::fromFullScalePhase(move->aligned.fullScalePhaseRad, r.fullScaleV);
             for (int centred = 0; centred < 2; ++centred) {
-                station.setWavelengthNm(from);
-                station.setCodes(aligned.codes);
-                station.setWavelengthNm(to);
                 r.centreRounds = centred ? RetargetOptions{}.centreRounds : 0;
-                const AlignmentResult moved = retarget(station, r);
-                stepReads[centred].push_back(moved.reads);
+                stepReads[centred].push_back(runMove(station, *move).reads);
                 if (!station.alignedWithin(0.2)) continue;
                 ++ok[centred];
                 const double halfFsr = design.fsrEstimateNm() / 2;
