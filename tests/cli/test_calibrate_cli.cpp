@@ -127,7 +127,7 @@ TEST(CalibrateCli, StartSessionWithoutCalibrationSaysSoThenAligns) {
 // the aligned codes and every read, on a chip whose neighbours take 30 % of
 // each heater's shift: --start-session re-targets the die from it, and
 // --crosstalk-from aligns another die of the same layout that fast alone
-// does not (seed 301: 4,130 reads, 1.9 dB short).
+// does not (seed 301: 4,130 reads, 1.25 dB short).
 TEST(CalibrateCli, SessionKeepsTheMeasuredCrosstalkForReTargetingAndOtherDies) {
     const std::string session = tempPath("calibrated.json");
     const std::string chip = "--sim --seed 202 --crosstalk 0.3 ";
