@@ -9,6 +9,7 @@
 #include "alignment_run.hpp"  // FileError
 #include "calibration.hpp"
 #include "cli_app.hpp"
+#include "hold_run.hpp"  // sessionCalibration
 #include "error.hpp"
 #include "objective.hpp"  // DeviceError
 #include "session.hpp"
@@ -114,11 +115,8 @@ void CrosstalkStartOptions::applyTo(FastOptions& fast, int ringCount) const {
     if (guess >= 0) fast.through.neighbourCrosstalkGuess = guess;
     if (sessionPath.empty()) return;
     const std::string& path = sessionPath;
-    const Session s = loadSession(path);
-    const nlohmann::json& r = s.result;
-    if (!r.is_object() || !r.contains("calibration") || !r["calibration"].is_object())
-        throw InputError(path + ": holds no calibration (calibrate --session measures one)");
-    const Calibration c = calibrationFromJson(r["calibration"], path + ": result field 'calibration'");
+    const Calibration c = sessionCalibration(loadSession(path), path);
+    if (c.empty()) throw InputError(path + ": holds no calibration (calibrate --session measures one)");
     if (c.fitRejected())
         throw InputError(path + ": its calibration's fit did not explain the readings (chi-square per degree of "
                          "freedom " + std::to_string(c.reducedChiSquare) + "), so it cannot be trusted");

@@ -243,13 +243,17 @@ SessionSettings sessionSettings(const std::string& sessionPath, int ringCount, d
                          std::to_string(ringCount) + " rings");
     for (double c : out.codes)
         if (!(c >= 0 && std::isfinite(c))) throw InputError(sessionPath + ": heater codes must be zero or positive");
-    if (r.is_object() && r.contains("calibration") && r["calibration"].is_object()) {
-        const json& k = r["calibration"];
-        if (k.contains("v2pi_v") || (k.contains("full_scale_phase_rad") && fullScaleV > 0))
-            out.calibration = calibrationFromJson(k, sessionPath + ": result field 'calibration'", fullScaleV);
-        if (out.calibration.ringCount() != static_cast<int>(out.codes.size())) out.calibration = {};
-    }
+    out.calibration = sessionCalibration(s, sessionPath, fullScaleV);
+    if (out.calibration.ringCount() != static_cast<int>(out.codes.size())) out.calibration = {};
     return out;
+}
+
+Calibration sessionCalibration(const Session& session, const std::string& origin, double fullScaleV) {
+    const json& r = session.result;
+    if (!r.is_object() || !r.contains("calibration") || !r["calibration"].is_object()) return {};
+    const json& k = r["calibration"];
+    if (!k.contains("v2pi_v") && !(k.contains("full_scale_phase_rad") && fullScaleV > 0)) return {};
+    return calibrationFromJson(k, origin + ": result field 'calibration'", fullScaleV);
 }
 
 }  // namespace ringalign

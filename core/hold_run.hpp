@@ -73,5 +73,9 @@ struct SessionSettings {
 // fullScaleV: the station's voltage at the top code, to read an older hold
 // session's calibration (its heaters' full-scale phases); 0: those are skipped.
 SessionSettings sessionSettings(const std::string& sessionPath, int ringCount, double fullScaleV = 0);
+// The calibration a session's result holds (empty when it has none, or an
+// older hold session's without fullScaleV); InputError, prefixed with
+// `origin`, when the field is malformed.
+Calibration sessionCalibration(const Session& session, const std::string& origin, double fullScaleV = 0);
 
 }  // namespace ringalign
